@@ -1,2 +1,33 @@
 #![forbid(unsafe_code)]
-//! placeholder
+//! lcs-core: a generic strength-based learning classifier system — Goldberg's Simple Classifier
+//! System (SPEC B8-B10, B15) with strategy seams for the thesis's enhancements (B11-B18).
+//!
+//! ```
+//! use lcs_core::{ClassifierSystem, LcsConfig};
+//! let config = LcsConfig { condition_len: 2, action_len: 1, ..LcsConfig::default() };
+//! let mut lcs = ClassifierSystem::from_rules(config, &["1#:1", "0#:0"], 7).unwrap();
+//! let action = lcs.step(&[0b10]);
+//! assert_eq!(action, 1);
+//! lcs.reinforce(1.0);
+//! lcs.end_cycle();
+//! ```
+
+pub mod auction;
+pub mod bucket_brigade;
+pub mod condition;
+pub mod config;
+pub mod covering;
+pub mod error;
+pub mod ga;
+pub mod ledger;
+pub mod rng;
+pub mod store;
+pub mod system;
+pub mod tasks;
+pub mod taxation;
+
+pub use config::LcsConfig;
+pub use error::Error;
+pub use ledger::Ledger;
+pub use store::ClassifierStore;
+pub use system::{ClassifierSystem, Counters, StepRecord};

@@ -1,0 +1,189 @@
+//! `LcsConfig`: every parameter of one classifier system, defaults of SPEC B22 (the standard
+//! system), and `validate()`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::auction::AuctionConfig;
+use crate::bucket_brigade::PaymentConfig;
+use crate::condition::Rule;
+use crate::covering::Covering;
+use crate::error::Error;
+use crate::ga::{GaConfig, GaTrigger};
+use crate::taxation::TaxConfig;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LcsConfig {
+    /// ℓ, positions per condition (1..; multi-word above 64).
+    pub condition_len: usize,
+    /// m, bits per action (1..=64).
+    pub action_len: usize,
+    /// N, classifiers.
+    pub population: usize,
+    /// P#_init: probability that a random initial position is # (SCS `pgeneral`).
+    pub p_general: f64,
+    /// S0, initial strength.
+    pub initial_strength: f64,
+    /// S_min, the strength floor applied after every update (CFS-C CfStrMin).
+    pub strength_min: f64,
+    /// Rules (`cond:action [strength]`) placed first; the rest of the population is random.
+    pub initial_rules: Vec<String>,
+    pub auction: AuctionConfig,
+    pub tax: TaxConfig,
+    pub payment: PaymentConfig,
+    pub covering: Covering,
+    pub ga: GaConfig,
+}
+
+impl Default for LcsConfig {
+    fn default() -> Self {
+        LcsConfig {
+            condition_len: 4,
+            action_len: 4,
+            population: 100,
+            p_general: 0.2,
+            initial_strength: 10.0,
+            strength_min: 0.1,
+            initial_rules: Vec::new(),
+            auction: AuctionConfig::default(),
+            tax: TaxConfig::default(),
+            payment: PaymentConfig::default(),
+            covering: Covering::default(),
+            ga: GaConfig::default(),
+        }
+    }
+}
+
+fn probability(field: &str, v: f64) -> Result<(), Error> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "a probability in [0, 1]"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), Error> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "a finite number >= 0"))
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), Error> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "a finite number"))
+    }
+}
+
+impl LcsConfig {
+    /// Parse JSON (only the fields that differ from the defaults need be given) and validate.
+    pub fn from_json(json: &str) -> Result<Self, Error> {
+        let config: LcsConfig =
+            serde_json::from_str(json).map_err(|e| Error::Json(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("LcsConfig serializes")
+    }
+
+    /// Check every field; the error names the first bad field, its value and what was expected.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.condition_len == 0 {
+            return Err(Error::config("condition_len", 0, "a condition length >= 1"));
+        }
+        if !(1..=64).contains(&self.action_len) {
+            return Err(Error::config(
+                "action_len",
+                self.action_len,
+                "an action length in 1..=64",
+            ));
+        }
+        if self.population == 0 {
+            return Err(Error::config("population", 0, "a population >= 1"));
+        }
+        probability("p_general", self.p_general)?;
+        non_negative("initial_strength", self.initial_strength)?;
+        non_negative("strength_min", self.strength_min)?;
+        if self.initial_rules.len() > self.population {
+            return Err(Error::config(
+                "population",
+                self.population,
+                &format!("at least the {} initial rules", self.initial_rules.len()),
+            ));
+        }
+        for (i, text) in self.initial_rules.iter().enumerate() {
+            if let Err(e) = Rule::parse(i, text, self.condition_len, self.action_len) {
+                let message = match e {
+                    Error::Rule {
+                        position, message, ..
+                    } => format!("position {position}: {message}"),
+                    other => other.to_string(),
+                };
+                return Err(Error::config(
+                    &format!("initial_rules[{i}]"),
+                    format!("'{text}'"),
+                    &message,
+                ));
+            }
+        }
+        let a = &self.auction;
+        non_negative("auction.cbid", a.cbid)?;
+        non_negative("auction.bid_sigma", a.bid_sigma)?;
+        finite("auction.bid1", a.bid1)?;
+        finite("auction.bid2", a.bid2)?;
+        finite("auction.ebid1", a.ebid1)?;
+        finite("auction.ebid2", a.ebid2)?;
+        probability("tax.bid_tax", self.tax.bid_tax)?;
+        probability("tax.life_tax", self.tax.life_tax)?;
+        let g = &self.ga;
+        if let GaTrigger::Period { period: 0 } = g.trigger {
+            return Err(Error::config(
+                "ga.trigger.period",
+                0,
+                "a period >= 1 (or kind = \"never\")",
+            ));
+        }
+        probability("ga.proportion_select", g.proportion_select)?;
+        probability("ga.p_mut", g.p_mut)?;
+        probability("ga.p_cross", g.p_cross)?;
+        if g.crowding_factor == 0 {
+            return Err(Error::config(
+                "ga.crowding_factor",
+                0,
+                "a crowding factor >= 1",
+            ));
+        }
+        if g.crowding_subpop == 0 {
+            return Err(Error::config(
+                "ga.crowding_subpop",
+                0,
+                "a crowding subpopulation >= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Serde adapter that stores a config as a JSON string: the kind-tagged strategy enums need a
+/// self-describing format, so postcard checkpoints carry configs this way
+/// (`#[serde(with = "lcs_core::config::as_json")]`).
+pub mod as_json {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer, de::DeserializeOwned};
+
+    pub fn serialize<T: Serialize, S: Serializer>(value: &T, s: S) -> Result<S::Ok, S::Error> {
+        let json = serde_json::to_string(value).map_err(serde::ser::Error::custom)?;
+        s.serialize_str(&json)
+    }
+
+    pub fn deserialize<'de, T: DeserializeOwned, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<T, D::Error> {
+        let json = String::deserialize(d)?;
+        serde_json::from_str(&json).map_err(serde::de::Error::custom)
+    }
+}
