@@ -1,0 +1,133 @@
+//! Plane geometry of the world (SPEC B1): the scalar type, the 8 compass directions and the
+//! sector of a bearing. Directions are clockwise from north: `0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW,
+//! 6 W, 7 NW`; y grows north.
+
+pub use parry2d_f64 as parry;
+
+/// The scalar type of the world (`parry2d-f64`); switching to `parry2d` is a one-line change.
+pub type Real = f64;
+/// A point or vector of the plane (glam `DVec2`, parry's point type since 0.26).
+pub type Vector = parry::math::Vector;
+
+const H: Real = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Unit vectors u_d = (sin 45d deg, cos 45d deg), written exactly so that opposite directions
+/// are exact negatives and perpendicular ones have a dot product of exactly 0.
+pub const DIRECTIONS: [Vector; 8] = [
+    Vector::new(0.0, 1.0),
+    Vector::new(H, H),
+    Vector::new(1.0, 0.0),
+    Vector::new(H, -H),
+    Vector::new(0.0, -1.0),
+    Vector::new(-H, -H),
+    Vector::new(-1.0, 0.0),
+    Vector::new(-H, H),
+];
+
+/// Short names of the directions, for messages and plots.
+pub const DIRECTION_NAMES: [&str; 8] = ["N", "NE", "E", "SE", "S", "SW", "W", "NW"];
+
+/// Unit vector of direction `d` (only the low 3 bits are used).
+#[inline]
+pub fn direction(d: u8) -> Vector {
+    DIRECTIONS[(d & 7) as usize]
+}
+
+/// The opposite direction: d XOR 4 (B1), so `#` on the first direction bit pairs d with it.
+#[inline]
+pub fn opposite(d: u8) -> u8 {
+    (d & 7) ^ 4
+}
+
+/// Angular distance of two directions in steps of 45 deg, in 0..=4.
+#[inline]
+pub fn turn_steps(a: u8, b: u8) -> u8 {
+    let k = (a.wrapping_sub(b)) & 7;
+    k.min(8 - k)
+}
+
+/// Bearing of `q` seen from `r` in degrees clockwise from north, in [0, 360) (B1):
+/// phi = atan2(qx - rx, qy - ry). 0 if q = r.
+#[inline]
+pub fn bearing_deg(r: Vector, q: Vector) -> Real {
+    let d = q - r;
+    if d.x == 0.0 && d.y == 0.0 {
+        return 0.0;
+    }
+    let phi = d.x.atan2(d.y).to_degrees();
+    if phi < 0.0 { phi + 360.0 } else { phi }
+}
+
+/// Sector of `q` from `r`: floor((phi + 22.5) / 45) mod 8 (B1); 0 (N) if q = r.
+#[inline]
+pub fn sector(r: Vector, q: Vector) -> u8 {
+    (((bearing_deg(r, q) + 22.5) / 45.0).floor() as i64).rem_euclid(8) as u8
+}
+
+/// Serde for [`Vector`] as an `[x, y]` pair (glam's own serde feature is not enabled).
+pub(crate) mod vector_serde {
+    use super::{Real, Vector};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Vector, s: S) -> Result<S::Ok, S::Error> {
+        [v.x, v.y].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vector, D::Error> {
+        let [x, y] = <[Real; 2]>::deserialize(d)?;
+        Ok(Vector::new(x, y))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at_bearing(deg: Real, dist: Real) -> Vector {
+        let a = deg.to_radians();
+        Vector::new(dist * a.sin(), dist * a.cos())
+    }
+
+    #[test]
+    fn directions_are_unit_and_clockwise_from_north() {
+        for (d, u) in DIRECTIONS.iter().enumerate() {
+            assert!((u.length() - 1.0).abs() < 1e-15, "direction {d}");
+            let b = bearing_deg(Vector::ZERO, *u);
+            assert!(
+                (b - 45.0 * d as Real).abs() < 1e-9,
+                "direction {d} bearing {b}"
+            );
+            assert_eq!(sector(Vector::ZERO, *u), d as u8);
+        }
+    }
+
+    #[test]
+    fn opposite_is_xor_4_and_antiparallel() {
+        for d in 0..8u8 {
+            assert_eq!(opposite(d), d ^ 4);
+            assert_eq!(direction(opposite(d)), -direction(d));
+            assert_eq!(turn_steps(d, opposite(d)), 4);
+        }
+        assert_eq!(opposite(0), 4);
+        assert_eq!(opposite(3), 7);
+    }
+
+    #[test]
+    fn sectors_of_bearings() {
+        let r = Vector::new(10.0, 10.0);
+        assert_eq!(sector(r, r + Vector::new(3.0, 1.0)), 2, "(+3,+1) is E");
+        assert_eq!(sector(r, r + Vector::new(-3.0, -3.1)), 5, "SW");
+        assert_eq!(sector(r, r + at_bearing(22.4, 5.0)), 0);
+        assert_eq!(sector(r, r + at_bearing(22.6, 5.0)), 1);
+        assert_eq!(sector(r, r + at_bearing(337.6, 5.0)), 0, "wraps to N");
+        assert_eq!(sector(r, r + at_bearing(337.4, 5.0)), 7);
+        assert_eq!(sector(r, r), 0, "q = r gives N");
+    }
+
+    #[test]
+    fn turn_steps_wraps() {
+        assert_eq!(turn_steps(0, 7), 1);
+        assert_eq!(turn_steps(7, 1), 2);
+        assert_eq!(turn_steps(2, 2), 0);
+    }
+}
