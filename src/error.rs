@@ -1,0 +1,27 @@
+//! The crate's error type. Config errors name the full field path (`lcs.l1.ga.p_mut`) and what
+//! was expected; errors of lcs-core and sim2d are re-prefixed with the path of their sub-config.
+
+/// Errors of the robot controller and its experiments.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A config value is out of range or inconsistent. `message` starts with the offending value.
+    #[error("config field '{field}' = {message}")]
+    Config { field: String, message: String },
+    /// The config text could not be parsed (syntax, unknown key, wrong type).
+    #[error("could not parse the {format} config: {message}")]
+    Parse {
+        format: &'static str,
+        message: String,
+    },
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
+impl Error {
+    pub fn config(field: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::Config {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}

@@ -1,0 +1,176 @@
+//! The five LCSs of the three-level hierarchy (SPEC B0, B4) and the suppression routing of the
+//! final move (SPEC B5).
+//!
+//! Level 1: L1 (chase / approach), L2 (avoid), L3 (escape) read the sensor messages.
+//! Level 2: C1 reads `[o2.bit1, o1.bit1]` and chooses between L1's and L2's move.
+//! Level 3: C2 reads `[o3.bit1, oC1]` and chooses between C1's choice and L3's move.
+
+use serde::{Deserialize, Serialize};
+
+/// One of the five classifier systems, in the top-level step order of SPEC B0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LcsId {
+    L1,
+    L2,
+    L3,
+    C1,
+    C2,
+}
+
+impl LcsId {
+    /// All five, in step order (L1, L2, L3, C1, C2).
+    pub const ALL: [LcsId; 5] = [LcsId::L1, LcsId::L2, LcsId::L3, LcsId::C1, LcsId::C2];
+
+    /// Position in [`LcsId::ALL`]; also the RNG stream index of this LCS.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Lower-case name as used in config paths and by the Python layer (`l1` ... `c2`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            LcsId::L1 => "l1",
+            LcsId::L2 => "l2",
+            LcsId::L3 => "l3",
+            LcsId::C1 => "c1",
+            LcsId::C2 => "c2",
+        }
+    }
+
+    /// Parse `l1` ... `c2` (case-insensitive).
+    pub fn from_name(name: &str) -> Option<LcsId> {
+        LcsId::ALL
+            .into_iter()
+            .find(|id| id.name().eq_ignore_ascii_case(name))
+    }
+
+    /// True for the coordinators C1 and C2.
+    pub const fn is_coordinator(self) -> bool {
+        matches!(self, LcsId::C1 | LcsId::C2)
+    }
+}
+
+impl std::fmt::Display for LcsId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A set of LCSs as a 5-bit mask (bit `k` = `LcsId::ALL[k]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct LcsSet(u8);
+
+impl LcsSet {
+    pub const EMPTY: LcsSet = LcsSet(0);
+    pub const ALL: LcsSet = LcsSet(0b1_1111);
+
+    pub const fn of(ids: &[LcsId]) -> LcsSet {
+        let mut bits = 0u8;
+        let mut i = 0;
+        while i < ids.len() {
+            bits |= 1 << ids[i].index();
+            i += 1;
+        }
+        LcsSet(bits)
+    }
+
+    pub const fn contains(self, id: LcsId) -> bool {
+        self.0 & (1 << id.index()) != 0
+    }
+
+    pub fn iter(self) -> impl Iterator<Item = LcsId> {
+        LcsId::ALL.into_iter().filter(move |&id| self.contains(id))
+    }
+
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
+
+/// The four-bit output of a basic LCS: bit 1 (leftmost, integer bit 3) is the behaviour flag
+/// read by the coordinators, bits 2-4 are the move direction (SPEC B4).
+#[inline]
+pub const fn flag_bit(output: u8) -> bool {
+    output & 0b1000 != 0
+}
+
+/// Direction field (bits 2-4) of a basic LCS output, `0 N` ... `7 NW`.
+#[inline]
+pub const fn direction(output: u8) -> u8 {
+    output & 0b0111
+}
+
+/// C1's input message `[o2.bit1, o1.bit1]` as a 2-bit integer (leftmost = most significant).
+#[inline]
+pub const fn c1_message(o1: u8, o2: u8) -> u64 {
+    ((flag_bit(o2) as u64) << 1) | flag_bit(o1) as u64
+}
+
+/// C2's input message `[o3.bit1, oC1]`.
+#[inline]
+pub const fn c2_message(o3: u8, o_c1: bool) -> u64 {
+    ((flag_bit(o3) as u64) << 1) | o_c1 as u64
+}
+
+/// The LCS whose move is executed under suppression (SPEC B0):
+/// `dir = o3.dir if oC2 else (o2.dir if oC1 else o1.dir)`.
+#[inline]
+pub const fn selected(o_c1: bool, o_c2: bool) -> LcsId {
+    if o_c2 {
+        LcsId::L3
+    } else if o_c1 {
+        LcsId::L2
+    } else {
+        LcsId::L1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_order_is_the_step_order() {
+        for (k, id) in LcsId::ALL.into_iter().enumerate() {
+            assert_eq!(id.index(), k);
+            assert_eq!(LcsId::from_name(id.name()), Some(id));
+        }
+        assert_eq!(LcsId::from_name("C2"), Some(LcsId::C2));
+        assert_eq!(LcsId::from_name("l4"), None);
+    }
+
+    #[test]
+    fn coordinator_messages_put_the_first_named_bit_leftmost() {
+        // o1 = 1xxx (approach flag), o2 = 0xxx: C1 reads [0, 1] = 0b01.
+        assert_eq!(c1_message(0b1010, 0b0111), 0b01);
+        assert_eq!(c1_message(0b0010, 0b1111), 0b10);
+        assert_eq!(c2_message(0b1000, false), 0b10);
+        assert_eq!(c2_message(0b0000, true), 0b01);
+    }
+
+    #[test]
+    fn suppression_gives_c2_priority_over_c1() {
+        assert_eq!(selected(false, false), LcsId::L1);
+        assert_eq!(selected(true, false), LcsId::L2);
+        assert_eq!(selected(true, true), LcsId::L3);
+        assert_eq!(selected(false, true), LcsId::L3);
+    }
+
+    #[test]
+    fn sets_contain_exactly_their_members() {
+        let s = LcsSet::of(&[LcsId::L1, LcsId::C1]);
+        assert!(s.contains(LcsId::L1) && s.contains(LcsId::C1));
+        assert!(!s.contains(LcsId::L2));
+        assert_eq!(s.iter().collect::<Vec<_>>(), vec![LcsId::L1, LcsId::C1]);
+        assert!(LcsSet::EMPTY.is_empty());
+        assert_eq!(LcsSet::ALL.iter().count(), 5);
+    }
+
+    #[test]
+    fn output_fields_split_flag_and_direction() {
+        assert!(flag_bit(0b1011));
+        assert!(!flag_bit(0b0111));
+        assert_eq!(direction(0b1011), 3);
+    }
+}

@@ -1,0 +1,437 @@
+//! The training schedule (SPEC B19): the staged shaping protocol A1 A2 A3 B1 B2 C, or the
+//! holistic ablation (all five LCSs learn at once), followed by the frozen test phase C.
+//!
+//! Each phase has a [`PhasePlan`] that says which LCSs run, which learn, how the world is set up
+//! and who drives the robot. [`ScheduleState`] is the position in the schedule (phase index and
+//! iterations done in the phase); it is plain data so that a run can be checkpointed.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::hierarchy::{LcsId, LcsSet};
+
+/// A phase of the schedule.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Phase {
+    /// L1 learns chase/approach; no obstacles, no danger.
+    A1,
+    /// L2 learns to avoid on one-step trials.
+    A2,
+    /// L3 learns to escape on alternating danger / calm episodes; no obstacles.
+    A3,
+    /// C1 learns; L1, L2 frozen; no danger, C2 bypassed.
+    B1,
+    /// C2 learns; all others frozen; full world.
+    B2,
+    /// Test ("fixing the system"): all five frozen, full world.
+    C,
+    /// Holistic ablation: all five learn at once in the full world.
+    Holistic,
+}
+
+impl Phase {
+    pub const ALL: [Phase; 7] = [
+        Phase::A1,
+        Phase::A2,
+        Phase::A3,
+        Phase::B1,
+        Phase::B2,
+        Phase::C,
+        Phase::Holistic,
+    ];
+
+    /// Stable numeric code (curve column `phase`), the index in [`Phase::ALL`].
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Phase::A1 => "A1",
+            Phase::A2 => "A2",
+            Phase::A3 => "A3",
+            Phase::B1 => "B1",
+            Phase::B2 => "B2",
+            Phase::C => "C",
+            Phase::Holistic => "H",
+        }
+    }
+
+    pub fn from_code(code: u8) -> Option<Phase> {
+        Phase::ALL.get(code as usize).copied()
+    }
+
+    /// The phase's plan (SPEC B19). `length` is the number of iterations of the phase.
+    pub const fn plan(self, length: u64) -> PhasePlan {
+        use LcsId::*;
+        let (running, learning, drive) = match self {
+            Phase::A1 => (LcsSet::of(&[L1]), LcsSet::of(&[L1]), Drive::Chase),
+            Phase::A2 => (LcsSet::of(&[L2]), LcsSet::of(&[L2]), Drive::AvoidTrials),
+            Phase::A3 => (LcsSet::of(&[L3]), LcsSet::of(&[L3]), Drive::EscapeEpisodes),
+            Phase::B1 => (
+                LcsSet::of(&[L1, L2, C1]),
+                LcsSet::of(&[C1]),
+                Drive::Coordinated { c2: false },
+            ),
+            Phase::B2 => (
+                LcsSet::ALL,
+                LcsSet::of(&[C2]),
+                Drive::Coordinated { c2: true },
+            ),
+            Phase::C => (LcsSet::ALL, LcsSet::EMPTY, Drive::Coordinated { c2: true }),
+            Phase::Holistic => (LcsSet::ALL, LcsSet::ALL, Drive::Coordinated { c2: true }),
+        };
+        let (obstacles, danger) = match self {
+            Phase::A1 => (false, false),
+            // One-step trials place robot and target themselves; danger is never on.
+            Phase::A2 => (true, false),
+            // Danger is switched by the episodes, not at random.
+            Phase::A3 => (false, false),
+            Phase::B1 => (true, false),
+            Phase::B2 | Phase::C | Phase::Holistic => (true, true),
+        };
+        PhasePlan {
+            phase: self,
+            length,
+            running,
+            learning,
+            drive,
+            obstacles,
+            random_danger: danger,
+        }
+    }
+}
+
+impl std::fmt::Display for Phase {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Who moves the robot in a phase, and how the world is driven.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Drive {
+    /// L1 alone drives the robot through chase / catch / approach / deliver cycles.
+    Chase,
+    /// One-step avoid trials: each iteration the world sets up a fresh blocked (probability
+    /// `a2_p_blocked`) or unblocked situation; L2 answers; nothing moves.
+    AvoidTrials,
+    /// Alternating episodes of `a3_episode` danger iterations (L3 drives, the predator pursues)
+    /// and as many calm ones (nothing moves; L3 is judged on its flag only).
+    EscapeEpisodes,
+    /// The coordinators route the move (suppression, SPEC B0); `c2 = false` bypasses C2
+    /// (routing as if oC2 = 0).
+    Coordinated { c2: bool },
+}
+
+/// Everything a phase fixes about the iteration (SPEC B19).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PhasePlan {
+    pub phase: Phase,
+    pub length: u64,
+    /// LCSs that perform a major cycle each iteration.
+    pub running: LcsSet,
+    /// Running LCSs that learn (the others are frozen, SPEC B9).
+    pub learning: LcsSet,
+    pub drive: Drive,
+    /// Obstacles present in the world.
+    pub obstacles: bool,
+    /// Danger starts at random with the world's `p_danger` (else `p_danger = 0`).
+    pub random_danger: bool,
+}
+
+/// Staged shaping or the holistic ablation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScheduleKind {
+    #[default]
+    Staged,
+    Holistic,
+}
+
+/// Named phase-length presets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// 5,000 iterations per phase (SPEC B19, calibrated).
+    #[default]
+    Standard,
+    /// 1,500 iterations per phase, the length of the thesis's App. B figures.
+    Thesis,
+}
+
+impl Profile {
+    pub const fn phase_length(self) -> u64 {
+        match self {
+            Profile::Standard => 5_000,
+            Profile::Thesis => 1_500,
+        }
+    }
+}
+
+/// Schedule configuration (`schedule` in the experiment config).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScheduleConfig {
+    pub kind: ScheduleKind,
+    pub profile: Profile,
+    /// Iterations per phase; overrides the profile when set.
+    pub phase_length: Option<u64>,
+    /// Holistic phase length in phase lengths (SPEC B19: 5, the length of A1..B2).
+    pub holistic_phases: u64,
+    /// Probability that an A2 trial is a blocked situation (SPEC B19: 0.5).
+    pub a2_p_blocked: f64,
+    /// Length of the A3 danger and calm episodes (SPEC B19: 25).
+    pub a3_episode: u64,
+}
+
+impl Default for ScheduleConfig {
+    fn default() -> Self {
+        ScheduleConfig {
+            kind: ScheduleKind::Staged,
+            profile: Profile::Standard,
+            phase_length: None,
+            holistic_phases: 5,
+            a2_p_blocked: 0.5,
+            a3_episode: 25,
+        }
+    }
+}
+
+impl ScheduleConfig {
+    /// Effective iterations per phase.
+    pub fn phase_length(&self) -> u64 {
+        self.phase_length
+            .unwrap_or_else(|| self.profile.phase_length())
+    }
+
+    /// The phases in order, with their plans.
+    pub fn plans(&self) -> Vec<PhasePlan> {
+        let n = self.phase_length();
+        match self.kind {
+            ScheduleKind::Staged => [
+                Phase::A1,
+                Phase::A2,
+                Phase::A3,
+                Phase::B1,
+                Phase::B2,
+                Phase::C,
+            ]
+            .into_iter()
+            .map(|p| p.plan(n))
+            .collect(),
+            ScheduleKind::Holistic => vec![
+                Phase::Holistic.plan(n * self.holistic_phases),
+                Phase::C.plan(n),
+            ],
+        }
+    }
+
+    /// Total iterations of the whole schedule.
+    pub fn total_iterations(&self) -> u64 {
+        self.plans().iter().map(|p| p.length).sum()
+    }
+
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.phase_length == Some(0) {
+            return Err(Error::config(
+                "schedule.phase_length",
+                "0: expected at least 1 iteration",
+            ));
+        }
+        if self.holistic_phases == 0 {
+            return Err(Error::config(
+                "schedule.holistic_phases",
+                "0: expected at least 1",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.a2_p_blocked) {
+            return Err(Error::config(
+                "schedule.a2_p_blocked",
+                format!("{}: expected a probability in [0, 1]", self.a2_p_blocked),
+            ));
+        }
+        if self.a3_episode == 0 {
+            return Err(Error::config(
+                "schedule.a3_episode",
+                "0: expected at least 1 iteration",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Position in the schedule: the current phase and the iterations done in it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScheduleState {
+    plans: Vec<PhasePlan>,
+    index: usize,
+    /// Iterations completed in the current phase.
+    t: u64,
+}
+
+impl ScheduleState {
+    pub fn new(config: &ScheduleConfig) -> ScheduleState {
+        ScheduleState {
+            plans: config.plans(),
+            index: 0,
+            t: 0,
+        }
+    }
+
+    pub fn plans(&self) -> &[PhasePlan] {
+        &self.plans
+    }
+
+    /// The current phase's plan, `None` once the schedule is finished.
+    pub fn current(&self) -> Option<&PhasePlan> {
+        self.plans.get(self.index)
+    }
+
+    pub fn finished(&self) -> bool {
+        self.index >= self.plans.len()
+    }
+
+    /// Iterations completed in the current phase.
+    pub fn t(&self) -> u64 {
+        self.t
+    }
+
+    /// Index of the current phase in [`Self::plans`].
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// Iterations left in the current phase (0 when finished).
+    pub fn remaining_in_phase(&self) -> u64 {
+        self.current().map_or(0, |p| p.length - self.t)
+    }
+
+    /// Count `n` completed iterations of the current phase (`n <= remaining_in_phase()`).
+    /// Returns true when that completes the phase, which moves the state to the next one.
+    pub fn advance(&mut self, n: u64) -> bool {
+        debug_assert!(n <= self.remaining_in_phase());
+        self.t += n;
+        if self.current().is_some_and(|p| self.t >= p.length) {
+            self.index += 1;
+            self.t = 0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn staged_schedule_is_b19() {
+        let cfg = ScheduleConfig::default();
+        let plans = cfg.plans();
+        let phases: Vec<_> = plans.iter().map(|p| p.phase).collect();
+        assert_eq!(
+            phases,
+            vec![
+                Phase::A1,
+                Phase::A2,
+                Phase::A3,
+                Phase::B1,
+                Phase::B2,
+                Phase::C
+            ]
+        );
+        assert!(plans.iter().all(|p| p.length == 5_000));
+        let a1 = &plans[0];
+        assert!(!a1.obstacles && !a1.random_danger);
+        assert_eq!(a1.learning, LcsSet::of(&[LcsId::L1]));
+        let b1 = &plans[3];
+        assert_eq!(b1.learning, LcsSet::of(&[LcsId::C1]));
+        assert!(b1.running.contains(LcsId::L2) && !b1.running.contains(LcsId::C2));
+        assert_eq!(b1.drive, Drive::Coordinated { c2: false });
+        assert!(!b1.random_danger);
+        let b2 = &plans[4];
+        assert_eq!(b2.learning, LcsSet::of(&[LcsId::C2]));
+        assert!(b2.random_danger && b2.obstacles);
+        let c = &plans[5];
+        assert!(c.learning.is_empty() && c.running == LcsSet::ALL);
+    }
+
+    #[test]
+    fn thesis_profile_and_explicit_length() {
+        let cfg = ScheduleConfig {
+            profile: Profile::Thesis,
+            ..Default::default()
+        };
+        assert_eq!(cfg.phase_length(), 1_500);
+        let cfg = ScheduleConfig {
+            profile: Profile::Thesis,
+            phase_length: Some(77),
+            ..Default::default()
+        };
+        assert_eq!(cfg.total_iterations(), 6 * 77);
+    }
+
+    #[test]
+    fn holistic_learns_everything_then_tests() {
+        let cfg = ScheduleConfig {
+            kind: ScheduleKind::Holistic,
+            phase_length: Some(100),
+            ..Default::default()
+        };
+        let plans = cfg.plans();
+        assert_eq!(plans.len(), 2);
+        assert_eq!(plans[0].phase, Phase::Holistic);
+        assert_eq!(plans[0].length, 500);
+        assert_eq!(plans[0].learning, LcsSet::ALL);
+        assert_eq!(plans[1].phase, Phase::C);
+    }
+
+    #[test]
+    fn state_walks_through_phases() {
+        let cfg = ScheduleConfig {
+            phase_length: Some(10),
+            ..Default::default()
+        };
+        let mut s = ScheduleState::new(&cfg);
+        assert_eq!(s.current().unwrap().phase, Phase::A1);
+        assert!(!s.advance(4));
+        assert_eq!(s.remaining_in_phase(), 6);
+        assert!(s.advance(6));
+        assert_eq!(s.current().unwrap().phase, Phase::A2);
+        assert_eq!(s.t(), 0);
+        for _ in 0..5 {
+            assert!(s.advance(10));
+        }
+        assert!(s.finished());
+        assert_eq!(s.remaining_in_phase(), 0);
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let cfg = ScheduleConfig {
+            a2_p_blocked: 1.5,
+            ..Default::default()
+        };
+        let msg = cfg.validate().unwrap_err().to_string();
+        assert!(msg.contains("schedule.a2_p_blocked"), "{msg}");
+        let cfg = ScheduleConfig {
+            phase_length: Some(0),
+            ..Default::default()
+        };
+        assert!(
+            cfg.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("schedule.phase_length")
+        );
+    }
+
+    #[test]
+    fn phase_codes_round_trip() {
+        for p in Phase::ALL {
+            assert_eq!(Phase::from_code(p.code()), Some(p));
+        }
+    }
+}
