@@ -185,8 +185,7 @@ mod tests {
             ..Default::default()
         };
         assert!(c.validate().unwrap_err().to_string().contains("'t_hide'"));
-        // A big robot no longer fits beside the default start's obstacles-free area? It does not
-        // fit the arena's start clearance of 3.5 from the south wall.
+        // The layout is re-validated with the config's radii: R0 is 3.5 from the south wall.
         let c = WorldConfig {
             robot_radius: 4.0,
             ..Default::default()

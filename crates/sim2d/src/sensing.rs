@@ -69,9 +69,10 @@ pub struct Sensing {
     pub feasible: u8,
     /// C_L1: feasible moves minimising the distance to T (ties within tolerance).
     pub correct_l1: u8,
-    /// C_L2 when blocked (B6); all directions (0xFF, direction ignored) when not.
+    /// C_L2 when blocked (B6); when not blocked L2's direction is ignored and this is F.
     pub correct_l2: u8,
-    /// C_L3 in danger (B6); 0xFF (direction ignored) without danger.
+    /// C_L3 in danger (B6); without danger L3's direction is ignored and this is F. Every
+    /// correct set is a subset of F: an infeasible move is never correct.
     pub correct_l3: u8,
     /// B13 gains: decrease of the distance to T; infeasible moves get -s.
     pub gain_l1: [Real; 8],
@@ -192,7 +193,7 @@ impl World {
         let correct_l2 = if blocked {
             self.avoid_set(r, c, d_star, feasible)
         } else {
-            0xFF
+            feasible
         };
         let (m3_dir, gain_l3, correct_l3) = if danger {
             let (dir, gains) = match cfg.escape_target {
@@ -207,7 +208,7 @@ impl World {
             };
             (dir, gains, argmax_mask(&gains, feasible, tol))
         } else {
-            (0, [0.0; 8], 0xFF)
+            (0, [0.0; 8], feasible)
         };
 
         let appropriate = if danger {
