@@ -1,0 +1,465 @@
+//! `ExperimentConfig`: everything one run needs — the five LCS configs, the world, the schedule,
+//! the reinforcement program's reward rule, recording options and the controller kind.
+//!
+//! JSON and TOML texts give only what they change: [`ExperimentConfig::from_json_str`] and
+//! [`ExperimentConfig::from_toml_str`] merge the text over the defaults *per LCS*, so that
+//! `{"lcs": {"c1": {"population": 20}}}` keeps C1's 2-bit conditions and 1-bit actions (plain
+//! `serde(default)` would fill a partly given `c1` from `LcsConfig::default()`, which is L1's
+//! shape). A misspelt key is an error.
+
+use lcs_core::LcsConfig;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sim2d::WorldConfig;
+
+use crate::error::Error;
+use crate::hierarchy::LcsId;
+use crate::schedule::ScheduleConfig;
+
+/// The five classifier systems' configs, keyed `l1 l2 l3 c1 c2`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LcsConfigs {
+    pub l1: LcsConfig,
+    pub l2: LcsConfig,
+    pub l3: LcsConfig,
+    pub c1: LcsConfig,
+    pub c2: LcsConfig,
+}
+
+impl LcsConfigs {
+    /// Condition and action lengths the hierarchy fixes (SPEC B4): 4/4 for L1-L3, 2/1 for C1, C2.
+    pub const fn shape(id: LcsId) -> (usize, usize) {
+        if id.is_coordinator() { (2, 1) } else { (4, 4) }
+    }
+
+    /// Default population sizes (SPEC B8, calibrated): 100, 30, 60, 10, 10.
+    pub const fn default_population(id: LcsId) -> usize {
+        match id {
+            LcsId::L1 => 100,
+            LcsId::L2 => 30,
+            LcsId::L3 => 60,
+            LcsId::C1 | LcsId::C2 => 10,
+        }
+    }
+
+    /// SPEC B22 defaults of one LCS of the hierarchy.
+    pub fn default_for(id: LcsId) -> LcsConfig {
+        let (condition_len, action_len) = Self::shape(id);
+        LcsConfig {
+            condition_len,
+            action_len,
+            population: Self::default_population(id),
+            ..LcsConfig::default()
+        }
+    }
+
+    pub fn get(&self, id: LcsId) -> &LcsConfig {
+        match id {
+            LcsId::L1 => &self.l1,
+            LcsId::L2 => &self.l2,
+            LcsId::L3 => &self.l3,
+            LcsId::C1 => &self.c1,
+            LcsId::C2 => &self.c2,
+        }
+    }
+
+    pub fn get_mut(&mut self, id: LcsId) -> &mut LcsConfig {
+        match id {
+            LcsId::L1 => &mut self.l1,
+            LcsId::L2 => &mut self.l2,
+            LcsId::L3 => &mut self.l3,
+            LcsId::C1 => &mut self.c1,
+            LcsId::C2 => &mut self.c2,
+        }
+    }
+}
+
+impl Default for LcsConfigs {
+    fn default() -> Self {
+        LcsConfigs {
+            l1: Self::default_for(LcsId::L1),
+            l2: Self::default_for(LcsId::L2),
+            l3: Self::default_for(LcsId::L3),
+            c1: Self::default_for(LcsId::C1),
+            c2: Self::default_for(LcsId::C2),
+        }
+    }
+}
+
+/// Which reward rule the reinforcement programs use (SPEC B6, B13).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardKind {
+    /// The thesis's "constant values of R_i": R+ if correct, else R-.
+    #[default]
+    Constant,
+    /// Graded punishment of B13 for basic LCSs whose flag is right but direction wrong:
+    /// r = R- + (R+ - R-) * q / 2 with q the move's normalised gain; coordinators binary.
+    Enhanced,
+}
+
+/// The reinforcement program's reward rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardConfig {
+    pub kind: RewardKind,
+    /// R+, paid for a correct output (SPEC B22: +1).
+    pub r_plus: f64,
+    /// R-, paid for a wrong one (SPEC B22: -1).
+    pub r_minus: f64,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            kind: RewardKind::Constant,
+            r_plus: 1.0,
+            r_minus: -1.0,
+        }
+    }
+}
+
+/// What is recorded besides the summary.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecordingConfig {
+    /// Curve rows every `curve_stride` iterations of a phase (and at its last iteration).
+    pub curve_stride: u64,
+    /// Moving window of the window curves, in iterations (SPEC B20: 500).
+    pub window: usize,
+    /// Record the robot's trajectory in the test phase C.
+    pub trajectory: bool,
+    /// How many phase-C iterations the trajectory covers (SPEC B21: 300).
+    pub trajectory_iterations: usize,
+}
+
+impl Default for RecordingConfig {
+    fn default() -> Self {
+        RecordingConfig {
+            curve_stride: 10,
+            window: 500,
+            trajectory: true,
+            trajectory_iterations: 300,
+        }
+    }
+}
+
+/// The controller that drives the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// The five-LCS hierarchy.
+    #[default]
+    Dlcs,
+    /// Baseline: every LCS output uniformly random (own RNG stream per LCS), same worlds.
+    Random,
+}
+
+/// One experiment run's configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    pub lcs: LcsConfigs,
+    pub world: WorldConfig,
+    pub schedule: ScheduleConfig,
+    pub reward: RewardConfig,
+    /// L1 is also judged on its flag (bit 1 = target type), SPEC B6; off by default.
+    pub l1_flag_required: bool,
+    pub recording: RecordingConfig,
+    pub controller: ControllerKind,
+}
+
+/// Largest moving window (the ring holds one byte per metric and iteration).
+pub const MAX_WINDOW: usize = 1 << 20;
+
+impl ExperimentConfig {
+    /// Parse JSON given over the defaults (see the module docs), then validate.
+    pub fn from_json_str(text: &str) -> Result<Self, Error> {
+        let value: Value = serde_json::from_str(text).map_err(|e| Error::Parse {
+            format: "JSON",
+            message: e.to_string(),
+        })?;
+        Self::from_value(value, "JSON")
+    }
+
+    /// Parse TOML given over the defaults, then validate.
+    pub fn from_toml_str(text: &str) -> Result<Self, Error> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| Error::Parse {
+            format: "TOML",
+            message: e.to_string(),
+        })?;
+        let value = serde_json::to_value(table).map_err(|e| Error::Parse {
+            format: "TOML",
+            message: e.to_string(),
+        })?;
+        Self::from_value(value, "TOML")
+    }
+
+    /// Read a `.json` or `.toml` file (by extension; anything else is read as TOML).
+    pub fn from_path(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)?;
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+        {
+            Self::from_json_str(&text)
+        } else {
+            Self::from_toml_str(&text)
+        }
+    }
+
+    fn from_value(value: Value, format: &'static str) -> Result<Self, Error> {
+        let mut merged = serde_json::to_value(ExperimentConfig::default())
+            .expect("the default config serialises");
+        merge(&mut merged, value);
+        let config: ExperimentConfig =
+            serde_json::from_value(merged).map_err(|e| Error::Parse {
+                format,
+                message: e.to_string(),
+            })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The config as JSON (complete: every field).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("config serialises")
+    }
+
+    /// Check every field; errors name the full path, e.g. `lcs.l1.ga.p_mut`.
+    pub fn validate(&self) -> Result<(), Error> {
+        for id in LcsId::ALL {
+            let cfg = self.lcs.get(id);
+            let prefix = format!("lcs.{}", id.name());
+            cfg.validate().map_err(|e| lcs_error(&prefix, e))?;
+            let (len, alen) = LcsConfigs::shape(id);
+            if cfg.condition_len != len {
+                return Err(Error::config(
+                    format!("{prefix}.condition_len"),
+                    format!(
+                        "{}: expected {len} (the length of its input message)",
+                        cfg.condition_len
+                    ),
+                ));
+            }
+            if cfg.action_len != alen {
+                return Err(Error::config(
+                    format!("{prefix}.action_len"),
+                    format!(
+                        "{}: expected {alen} (the length of its output message)",
+                        cfg.action_len
+                    ),
+                ));
+            }
+        }
+        self.world.validate().map_err(world_error)?;
+        self.schedule.validate()?;
+        for (field, v) in [
+            ("reward.r_plus", self.reward.r_plus),
+            ("reward.r_minus", self.reward.r_minus),
+        ] {
+            if !v.is_finite() {
+                return Err(Error::config(
+                    field,
+                    format!("{v}: expected a finite number"),
+                ));
+            }
+        }
+        if self.reward.r_plus <= self.reward.r_minus {
+            return Err(Error::config(
+                "reward.r_plus",
+                format!(
+                    "{}: expected more than reward.r_minus = {}",
+                    self.reward.r_plus, self.reward.r_minus
+                ),
+            ));
+        }
+        let rec = &self.recording;
+        if rec.curve_stride == 0 {
+            return Err(Error::config(
+                "recording.curve_stride",
+                "0: expected at least 1 iteration",
+            ));
+        }
+        if rec.window == 0 || rec.window > MAX_WINDOW {
+            return Err(Error::config(
+                "recording.window",
+                format!("{}: expected 1..={MAX_WINDOW} iterations", rec.window),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Deep-merge `over` into `base`: objects merge key by key; anything else replaces. A
+/// kind-tagged object (`{"kind": ...}`) whose kind changes replaces the old one wholesale, so
+/// that the old variant's fields do not leak into the new one.
+fn merge(base: &mut Value, over: Value) {
+    match (base, over) {
+        (Value::Object(b), Value::Object(o)) => {
+            let kind_changes =
+                matches!((b.get("kind"), o.get("kind")), (Some(x), Some(y)) if x != y);
+            if kind_changes {
+                *b = o;
+                return;
+            }
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+/// Prefix an lcs-core error with the path of its sub-config.
+fn lcs_error(prefix: &str, e: lcs_core::Error) -> Error {
+    match e {
+        lcs_core::Error::Config { field, message } => Error::Config {
+            field: format!("{prefix}.{field}"),
+            message,
+        },
+        other => Error::Config {
+            field: prefix.to_owned(),
+            message: other.to_string(),
+        },
+    }
+}
+
+/// Prefix a sim2d error with `world`.
+fn world_error(e: sim2d::Error) -> Error {
+    match e {
+        sim2d::Error::Config { field, message } => Error::Config {
+            field: format!("world.{field}"),
+            message,
+        },
+        sim2d::Error::Layout { item, message } => Error::Config {
+            field: format!("world.layout.{item}"),
+            message,
+        },
+        other => Error::Config {
+            field: "world".to_owned(),
+            message: other.to_string(),
+        },
+    }
+}
+
+/// A sim2d error at run set-up, prefixed like a config error.
+pub(crate) fn world_setup_error(e: sim2d::Error) -> Error {
+    world_error(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_follow_spec_b22() {
+        let c = ExperimentConfig::default();
+        c.validate().unwrap();
+        let sizes: Vec<_> = LcsId::ALL.map(|id| c.lcs.get(id).population).to_vec();
+        assert_eq!(sizes, vec![100, 30, 60, 10, 10]);
+        assert_eq!((c.lcs.c1.condition_len, c.lcs.c1.action_len), (2, 1));
+        assert_eq!((c.lcs.l3.condition_len, c.lcs.l3.action_len), (4, 4));
+        assert_eq!(c.schedule.phase_length(), 5_000);
+        assert_eq!((c.reward.r_plus, c.reward.r_minus), (1.0, -1.0));
+        assert_eq!(c.recording.curve_stride, 10);
+        assert_eq!(c.recording.window, 500);
+        assert!(!c.l1_flag_required);
+        assert_eq!(c.controller, ControllerKind::Dlcs);
+    }
+
+    #[test]
+    fn partial_lcs_config_keeps_its_shape() {
+        let c = ExperimentConfig::from_json_str(r#"{"lcs": {"c1": {"population": 20}}}"#).unwrap();
+        assert_eq!(c.lcs.c1.population, 20);
+        assert_eq!((c.lcs.c1.condition_len, c.lcs.c1.action_len), (2, 1));
+        assert_eq!(c.lcs.l2.population, 30);
+    }
+
+    #[test]
+    fn toml_and_json_agree() {
+        let toml = r#"
+            l1_flag_required = true
+            controller = "random"
+            [schedule]
+            profile = "thesis"
+            [reward]
+            kind = "enhanced"
+            [world]
+            p_danger = 0.05
+            [lcs.l2.ga]
+            p_mut = 0.05
+        "#;
+        let json = r#"{"l1_flag_required": true, "controller": "random",
+            "schedule": {"profile": "thesis"}, "reward": {"kind": "enhanced"},
+            "world": {"p_danger": 0.05}, "lcs": {"l2": {"ga": {"p_mut": 0.05}}}}"#;
+        let a = ExperimentConfig::from_toml_str(toml).unwrap();
+        let b = ExperimentConfig::from_json_str(json).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.schedule.phase_length(), 1_500);
+        assert_eq!(a.reward.kind, RewardKind::Enhanced);
+        assert_eq!(a.lcs.l2.ga.p_mut, 0.05);
+        assert_eq!(a.lcs.l1.ga.p_mut, LcsConfig::default().ga.p_mut);
+    }
+
+    #[test]
+    fn misspelt_keys_are_rejected() {
+        let e = ExperimentConfig::from_json_str(r#"{"world": {"p_dagner": 0.1}}"#).unwrap_err();
+        assert!(e.to_string().contains("p_dagner"), "{e}");
+        let e = ExperimentConfig::from_toml_str("[recordin]\nwindow = 3").unwrap_err();
+        assert!(e.to_string().contains("recordin"), "{e}");
+    }
+
+    #[test]
+    fn sub_config_errors_carry_their_path() {
+        let e = ExperimentConfig::from_json_str(r#"{"lcs": {"l1": {"ga": {"p_mut": 1.5}}}}"#)
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "config field 'lcs.l1.ga.p_mut' = 1.5: expected a probability in [0, 1]"
+        );
+        let e = ExperimentConfig::from_json_str(r#"{"world": {"p_danger": 2}}"#).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("config field 'world.p_danger' = 2"),
+            "{e}"
+        );
+        let e = ExperimentConfig::from_json_str(r#"{"lcs": {"c2": {"condition_len": 3}}}"#)
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("'lcs.c2.condition_len' = 3: expected 2"),
+            "{e}"
+        );
+        let e =
+            ExperimentConfig::from_json_str(r#"{"recording": {"curve_stride": 0}}"#).unwrap_err();
+        assert!(e.to_string().contains("recording.curve_stride"), "{e}");
+        let e = ExperimentConfig::from_json_str(r#"{"reward": {"r_plus": -2}}"#).unwrap_err();
+        assert!(e.to_string().contains("reward.r_plus"), "{e}");
+    }
+
+    #[test]
+    fn changing_a_tagged_kind_drops_the_old_variant_fields() {
+        let mut base = serde_json::json!({"t": {"kind": "period", "period": 100}, "x": 1});
+        merge(&mut base, serde_json::json!({"t": {"kind": "never"}}));
+        assert_eq!(base, serde_json::json!({"t": {"kind": "never"}, "x": 1}));
+        merge(
+            &mut base,
+            serde_json::json!({"t": {"kind": "never", "y": 2}}),
+        );
+        assert_eq!(base["t"]["y"], 2);
+    }
+
+    #[test]
+    fn json_round_trip_is_lossless() {
+        let c = ExperimentConfig::from_json_str(r#"{"schedule": {"phase_length": 123}}"#).unwrap();
+        assert_eq!(ExperimentConfig::from_json_str(&c.to_json()).unwrap(), c);
+    }
+}

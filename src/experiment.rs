@@ -1,0 +1,472 @@
+//! `Experiment`: one run of the training schedule on one seed — world, controller, schedule,
+//! metrics and recordings, advanced iteration by iteration (SPEC B0, B19, B20).
+//!
+//! Seeds: LCS k uses `derive_seed(seed, k)`, the world `derive_seed(seed, 5)` and the schedule's
+//! own draws `derive_seed(seed, 6)`, so that two configurations run with the same seed share the
+//! world's randomness. All state derives serde, so a run can be checkpointed (postcard) and
+//! resumed bit-identically.
+
+use lcs_core::Counters;
+use lcs_core::rng::{Rng, derive_seed, seeded};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+use sim2d::{Behaviour, Events, MoveOutcome, Sensing, Trajectory, World};
+
+use crate::config::{ExperimentConfig, world_setup_error};
+use crate::controller::{Controller, Outputs, RuleRow, SCHEDULE_STREAM, WORLD_STREAM};
+use crate::error::Error;
+use crate::hierarchy::{self, LcsId, c1_message, c2_message, direction, flag_bit};
+use crate::metrics::{
+    Curves, Metric, POOLED_BASIC, POOLED_COORD, PhaseEvents, PhaseSummary, Summary, Tally, Tracker,
+};
+use crate::schedule::{Drive, Phase, PhasePlan, ScheduleState};
+
+/// One run: `new`, then `run(n)` / `run_to_end()`, then read curves, summary and trajectory.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Experiment {
+    #[serde(with = "lcs_core::config::as_json")]
+    config: ExperimentConfig,
+    seed: u64,
+    schedule: ScheduleState,
+    controller: Controller,
+    world: World,
+    rng: Rng,
+    tracker: Tracker,
+    curves: Curves,
+    completed: Vec<PhaseSummary>,
+    events: PhaseEvents,
+    counters_at_phase_start: [Counters; 5],
+    trajectory: Trajectory,
+    iterations: u64,
+}
+
+impl Experiment {
+    /// Validate the config and set up phase 1 (fresh world, learning switches).
+    pub fn new(config: ExperimentConfig, seed: u64) -> Result<Experiment, Error> {
+        config.validate()?;
+        let controller = Controller::new(&config, seed)?;
+        let world = World::new(config.world.clone(), derive_seed(seed, WORLD_STREAM))
+            .map_err(world_setup_error)?;
+        let mut exp = Experiment {
+            schedule: ScheduleState::new(&config.schedule),
+            tracker: Tracker::new(config.recording.window),
+            controller,
+            world,
+            rng: seeded(derive_seed(seed, SCHEDULE_STREAM)),
+            curves: Curves::default(),
+            completed: Vec::new(),
+            events: PhaseEvents::default(),
+            counters_at_phase_start: [Counters::default(); 5],
+            trajectory: Trajectory::disabled(),
+            iterations: 0,
+            seed,
+            config,
+        };
+        exp.check_avoid_trials()?;
+        exp.begin_phase();
+        Ok(exp)
+    }
+
+    /// A2 needs blocked and unblocked trial set-ups; fail early (not mid-run) on a layout that
+    /// cannot provide them.
+    fn check_avoid_trials(&self) -> Result<(), Error> {
+        let needs = self
+            .schedule
+            .plans()
+            .iter()
+            .any(|p| p.drive == Drive::AvoidTrials);
+        if needs {
+            let mut probe = self.world.clone();
+            probe.set_obstacles_enabled(self.config.world.obstacles_enabled);
+            for blocked in [true, false] {
+                probe
+                    .setup_avoid_trial(blocked)
+                    .map_err(world_setup_error)?;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.config
+    }
+
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Run up to `iterations` iterations, across phase boundaries; returns how many ran (fewer
+    /// only when the schedule ends).
+    pub fn run(&mut self, iterations: u64) -> u64 {
+        let mut done = 0;
+        while done < iterations {
+            let Some(&plan) = self.schedule.current() else {
+                break;
+            };
+            let chunk = (iterations - done).min(self.schedule.remaining_in_phase());
+            let t0 = self.schedule.t();
+            for t in t0 + 1..=t0 + chunk {
+                self.iterate(&plan, t);
+            }
+            done += chunk;
+            self.iterations += chunk;
+            if self.schedule.advance(chunk) {
+                self.finish_phase(&plan);
+                if !self.schedule.finished() {
+                    self.begin_phase();
+                }
+            }
+        }
+        done
+    }
+
+    /// Run the rest of the schedule.
+    pub fn run_to_end(&mut self) -> u64 {
+        self.run(u64::MAX)
+    }
+
+    pub fn finished(&self) -> bool {
+        self.schedule.finished()
+    }
+
+    /// The current phase (`None` once finished).
+    pub fn phase(&self) -> Option<Phase> {
+        self.schedule.current().map(|p| p.phase)
+    }
+
+    /// Iterations completed in the current phase.
+    pub fn phase_t(&self) -> u64 {
+        self.schedule.t()
+    }
+
+    /// Iterations run so far in total.
+    pub fn iterations(&self) -> u64 {
+        self.iterations
+    }
+
+    /// Iterations of the whole schedule.
+    pub fn total_iterations(&self) -> u64 {
+        self.schedule.plans().iter().map(|p| p.length).sum()
+    }
+
+    /// The phases of the schedule with their plans.
+    pub fn plans(&self) -> &[PhasePlan] {
+        self.schedule.plans()
+    }
+
+    pub fn curves(&self) -> &Curves {
+        &self.curves
+    }
+
+    /// The phase-C trajectory (empty until phase C runs, or when recording is off).
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
+    }
+
+    /// Event counts of the current phase so far.
+    pub fn events(&self) -> PhaseEvents {
+        let mut ev = self.events;
+        self.add_lcs_events(&mut ev);
+        ev
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The population of `lcs` as readable rows (rule, strength, counters).
+    pub fn rules(&self, lcs: LcsId) -> Vec<RuleRow> {
+        self.controller.rules(lcs)
+    }
+
+    /// Final values per phase and metric (the running phase included, marked incomplete),
+    /// event counts, and the pooled P_basic / P_coord once their phases are complete.
+    pub fn summary(&self) -> Summary {
+        let mut phases = self.completed.clone();
+        if let Some(plan) = self.schedule.current()
+            && self.schedule.t() > 0
+        {
+            phases.push(PhaseSummary::from_tracker(
+                plan.phase,
+                self.schedule.t(),
+                false,
+                &self.tracker,
+                self.events(),
+            ));
+        }
+        let pooled = |sources: &[Phase], metric: Metric| {
+            let rows: Vec<_> = sources
+                .iter()
+                .filter_map(|&p| self.completed.iter().find(|s| s.phase == p))
+                .collect();
+            (rows.len() == sources.len()).then(|| {
+                let (c, n) = rows
+                    .iter()
+                    .filter_map(|s| s.metric(metric))
+                    .fold((0, 0), |(c, n), m| (c + m.correct, n + m.total));
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    c as f64 / n as f64
+                }
+            })
+        };
+        let (p_basic, p_coord) = match self.completed.first().map(|s| s.phase) {
+            Some(Phase::Holistic) => (
+                pooled(&[Phase::Holistic], Metric::Basic),
+                pooled(&[Phase::Holistic], Metric::Coord),
+            ),
+            _ => (
+                pooled(&[Phase::A1, Phase::A2, Phase::A3], Metric::Basic),
+                pooled(&[Phase::B1, Phase::B2], Metric::Coord),
+            ),
+        };
+        Summary {
+            phases,
+            p_basic,
+            p_coord,
+        }
+    }
+
+    /// Phase start (SPEC B19): fresh world set up for the phase, learning switches, counts zero.
+    fn begin_phase(&mut self) {
+        let plan = *self.schedule.current().expect("a phase to begin");
+        let wc = &self.config.world;
+        self.world
+            .set_obstacles_enabled(plan.obstacles && wc.obstacles_enabled);
+        let p_danger = if plan.random_danger { wc.p_danger } else { 0.0 };
+        self.world
+            .set_p_danger(p_danger)
+            .expect("p_danger was validated");
+        self.world.reset();
+        self.controller.set_learning(plan.learning);
+        self.tracker.clear();
+        self.events = PhaseEvents::default();
+        self.counters_at_phase_start = self.controller.counters();
+        let rec = &self.config.recording;
+        if plan.phase == Phase::C && rec.trajectory {
+            self.trajectory = Trajectory::enabled(rec.trajectory_iterations);
+        }
+    }
+
+    fn finish_phase(&mut self, plan: &PhasePlan) {
+        let events = self.events();
+        self.completed.push(PhaseSummary::from_tracker(
+            plan.phase,
+            plan.length,
+            true,
+            &self.tracker,
+            events,
+        ));
+        match plan.phase {
+            Phase::A3 => self.curves.append_pooled(
+                POOLED_BASIC,
+                &[Phase::A1, Phase::A2, Phase::A3],
+                Metric::Basic,
+            ),
+            Phase::B2 => {
+                self.curves
+                    .append_pooled(POOLED_COORD, &[Phase::B1, Phase::B2], Metric::Coord)
+            }
+            _ => {}
+        }
+    }
+
+    fn add_lcs_events(&self, ev: &mut PhaseEvents) {
+        let now = self.controller.counters();
+        for (k, (now, start)) in now.iter().zip(&self.counters_at_phase_start).enumerate() {
+            ev.ga_calls[k] = now.ga_calls - start.ga_calls;
+            ev.cover_events[k] = now.cover_events - start.cover_events;
+            ev.fallbacks[k] = now.fallback_events - start.fallback_events;
+        }
+    }
+
+    /// One iteration `t` (1-based within the phase) of `plan`.
+    #[inline]
+    fn iterate(&mut self, plan: &PhasePlan, t: u64) {
+        let tally = match plan.drive {
+            Drive::Chase => self.chase_iteration(),
+            Drive::AvoidTrials => self.avoid_trial(),
+            Drive::EscapeEpisodes => self.escape_iteration(t),
+            Drive::Coordinated { c2 } => self.coordinated_iteration(plan, c2),
+        };
+        self.tracker.record(&tally);
+        if t.is_multiple_of(self.config.recording.curve_stride) || t == plan.length {
+            self.curves.record(plan.phase, t, &self.tracker);
+        }
+    }
+
+    /// Execute the move and let the objects move; count the events.
+    #[inline]
+    fn act(&mut self, dir: u8) -> (MoveOutcome, Events) {
+        let outcome = self.world.execute(dir);
+        let ev = self.world.update_objects();
+        let e = &mut self.events;
+        e.collisions += !outcome.feasible as u64;
+        e.catches += ev.caught as u64;
+        e.deliveries += ev.delivered as u64;
+        e.captures += ev.captured() as u64;
+        e.danger_onsets += ev.danger_started as u64;
+        (outcome, ev)
+    }
+
+    /// Single-LCS step: perform, reinforce on s, end the cycle.
+    #[inline]
+    fn solo(&mut self, id: LcsId, s: &Sensing, message: u8) -> u8 {
+        let o = self.controller.step(id, message);
+        self.controller.reinforce(id, s, o);
+        self.controller.end_cycle(id);
+        o
+    }
+
+    /// A1: L1 drives through chase / catch / approach / deliver cycles.
+    fn chase_iteration(&mut self) -> Tally {
+        let s = self.world.sense();
+        let o1 = self.controller.step(LcsId::L1, s.m1);
+        let dir = direction(o1);
+        self.act(dir);
+        self.controller.reinforce(LcsId::L1, &s, o1);
+        self.controller.end_cycle(LcsId::L1);
+        let mut tally = Tally::default();
+        tally.add_move(l1_behaviour(&s), s.move_correct(dir));
+        tally.add(Metric::Basic, dir_in(s.correct_l1, dir));
+        tally.add(Metric::Flag, flag_bit(o1) == s.carrying);
+        tally
+    }
+
+    /// A2: one one-step trial; nothing moves.
+    fn avoid_trial(&mut self) -> Tally {
+        let blocked = self.rng.random_bool(self.config.schedule.a2_p_blocked);
+        // The set-up was probed at construction; should a rare draw still fail, the trial runs
+        // on the current state, which sensing judges as it is.
+        let _ = self.world.setup_avoid_trial(blocked);
+        let s = self.world.sense();
+        let o2 = self.solo(LcsId::L2, &s, s.m2);
+        let dir = direction(o2);
+        let mut tally = Tally::default();
+        if s.blocked {
+            tally.add_move(Metric::Avoid, s.move_correct(dir));
+            tally.add(Metric::Basic, dir_in(s.correct_l2, dir));
+        }
+        tally.add(Metric::Flag, flag_bit(o2) == s.blocked);
+        tally
+    }
+
+    /// A3: danger episodes (L3 drives, the predator pursues) alternate with calm ones (nothing
+    /// moves, L3 judged on its flag).
+    fn escape_iteration(&mut self, t: u64) -> Tally {
+        let episode = self.config.schedule.a3_episode;
+        let danger_episode = ((t - 1) / episode).is_multiple_of(2);
+        let in_danger = self.world.state().danger();
+        if danger_episode && !in_danger {
+            // Episode start, or re-armed after a capture / hide ended the last one.
+            self.world.set_danger(true);
+            self.events.danger_onsets += 1;
+        } else if !danger_episode && in_danger {
+            self.world.set_danger(false);
+        }
+        let s = self.world.sense();
+        let o3 = self.controller.step(LcsId::L3, s.m3);
+        let dir = direction(o3);
+        if danger_episode {
+            let (_, ev) = self.act(dir);
+            if ev.captured() {
+                self.world.place_robot_random();
+            }
+        }
+        self.controller.reinforce(LcsId::L3, &s, o3);
+        self.controller.end_cycle(LcsId::L3);
+        let mut tally = Tally::default();
+        if s.danger {
+            tally.add_move(Metric::Escape, s.move_correct(dir));
+            tally.add(Metric::Basic, dir_in(s.correct_l3, dir));
+        }
+        tally.add(Metric::Flag, flag_bit(o3) == s.danger);
+        tally
+    }
+
+    /// B1, B2, C, holistic: the full top-level iteration of SPEC B0 (C2 bypassed when `!c2`).
+    fn coordinated_iteration(&mut self, plan: &PhasePlan, c2: bool) -> Tally {
+        let s = self.world.sense();
+        let c = &mut self.controller;
+        let mut out = Outputs::default();
+        out.out[0] = c.step(LcsId::L1, s.m1);
+        out.out[1] = c.step(LcsId::L2, s.m2);
+        if c2 {
+            out.out[2] = c.step(LcsId::L3, s.m3);
+        }
+        let (o1, o2, o3) = (out.out[0], out.out[1], out.out[2]);
+        let o_c1 = c.step(LcsId::C1, c1_message(o1, o2) as u8) != 0;
+        out.out[3] = o_c1 as u8;
+        let o_c2 = c2 && c.step(LcsId::C2, c2_message(o3, o_c1) as u8) != 0;
+        out.out[4] = o_c2 as u8;
+        let active = hierarchy::selected(o_c1, o_c2);
+        let dir = direction(out.get(active));
+        let (outcome, ev) = self.act(dir);
+
+        let c = &mut self.controller;
+        for id in plan.learning.iter() {
+            c.reinforce(id, &s, out.get(id));
+        }
+        for id in plan.running.iter() {
+            c.end_cycle(id);
+        }
+
+        let behaviour = match active {
+            LcsId::L2 => Metric::Avoid,
+            LcsId::L3 => Metric::Escape,
+            _ => l1_behaviour(&s),
+        };
+        let mut tally = Tally::default();
+        tally.add_move(behaviour, s.move_correct(dir));
+        tally.add(Metric::Basic, dir_in(s.correct_l1, direction(o1)));
+        if s.blocked {
+            tally.add(Metric::Basic, dir_in(s.correct_l2, direction(o2)));
+        }
+        tally.add(Metric::Flag, flag_bit(o2) == s.blocked);
+        tally.add(Metric::Coord, o_c1 == s.blocked);
+        if c2 {
+            if s.danger {
+                tally.add(Metric::Basic, dir_in(s.correct_l3, direction(o3)));
+            }
+            tally.add(Metric::Flag, flag_bit(o3) == s.danger);
+            tally.add(Metric::Coord, o_c2 == s.danger);
+        }
+
+        if self.trajectory.is_enabled() {
+            let b = match behaviour {
+                Metric::Avoid => Behaviour::Avoid,
+                Metric::Escape => Behaviour::Escape,
+                Metric::Approach => Behaviour::Approach,
+                _ => Behaviour::Chase,
+            };
+            self.trajectory.record(
+                &self.world,
+                Some(b),
+                Some(active.index() as u8),
+                outcome,
+                ev,
+            );
+        }
+        tally
+    }
+}
+
+/// β(t) of an executed L1 move: approach while carrying, else chase (SPEC B3).
+#[inline]
+fn l1_behaviour(s: &Sensing) -> Metric {
+    if s.carrying {
+        Metric::Approach
+    } else {
+        Metric::Chase
+    }
+}
+
+#[inline]
+fn dir_in(mask: u8, dir: u8) -> bool {
+    mask & (1 << dir) != 0
+}
