@@ -1,0 +1,201 @@
+//! `dlcs._core.Experiment`: one run of the five-LCS controller through its schedule.
+//!
+//! The class is `frozen` with the experiment behind a mutex, so that `request_stop()` can be
+//! called from another thread (a Dask worker's, a signal handler's) while `run` is busy with the
+//! GIL released: a `&mut self` method would make such a call fail with "Already borrowed".
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use dlcs::metrics::phase_label;
+use dlcs::{Experiment, ExperimentConfig, LcsId, Metric};
+use numpy::IntoPyArray;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{config_error, controller_error};
+
+#[pyclass(module = "dlcs._core", name = "Experiment", frozen)]
+pub struct PyExperiment {
+    inner: Mutex<Experiment>,
+    stop: Arc<AtomicBool>,
+}
+
+impl PyExperiment {
+    fn lock(&self) -> PyResult<MutexGuard<'_, Experiment>> {
+        self.inner
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("experiment poisoned by an earlier panic"))
+    }
+}
+
+#[pymethods]
+impl PyExperiment {
+    #[new]
+    #[pyo3(signature = (config_json, *, seed = 0))]
+    fn new(config_json: &str, seed: u64) -> PyResult<Self> {
+        let config = ExperimentConfig::from_json_str(config_json).map_err(controller_error)?;
+        let inner = Experiment::new(config, seed).map_err(controller_error)?;
+        Ok(Self { inner: Mutex::new(inner), stop: Arc::new(AtomicBool::new(false)) })
+    }
+
+    /// Run up to `iterations` iterations (all that remain if None), GIL released. Ctrl-C is
+    /// honoured between chunks of `chunk` iterations (it raises KeyboardInterrupt and leaves the
+    /// experiment usable); so are `request_stop()` and `time_budget_s`. Returns how many ran.
+    #[pyo3(signature = (iterations = None, *, chunk = 10_000, time_budget_s = None))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        iterations: Option<u64>,
+        chunk: u64,
+        time_budget_s: Option<f64>,
+    ) -> PyResult<u64> {
+        if chunk == 0 {
+            return Err(config_error("chunk = 0: expected a positive number of iterations"));
+        }
+        let deadline = match time_budget_s {
+            Some(s) if !(s.is_finite() && s >= 0.0) => {
+                return Err(config_error(format!(
+                    "time_budget_s = {s}: expected a non-negative number of seconds"
+                )));
+            }
+            Some(s) => Some(Instant::now() + Duration::from_secs_f64(s)),
+            None => None,
+        };
+        let mut left = iterations.unwrap_or(u64::MAX);
+        let mut done = 0;
+        while left > 0 {
+            if self.stop.swap(false, Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
+            let n = left.min(chunk);
+            let mut guard = self.lock()?;
+            let exp: &mut Experiment = &mut guard;
+            let ran = py.detach(|| exp.run(n));
+            drop(guard);
+            done += ran;
+            left -= n;
+            if ran < n {
+                break; // schedule finished
+            }
+            py.check_signals()?;
+        }
+        Ok(done)
+    }
+
+    /// Ask a running `run` to return after its current chunk (safe from any thread).
+    fn request_stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    #[getter]
+    fn finished(&self) -> PyResult<bool> {
+        Ok(self.lock()?.finished())
+    }
+
+    /// Name of the current phase (`None` once the schedule has finished).
+    #[getter]
+    fn phase(&self) -> PyResult<Option<&'static str>> {
+        Ok(self.lock()?.phase().map(|p| p.name()))
+    }
+
+    #[getter]
+    fn phase_t(&self) -> PyResult<u64> {
+        Ok(self.lock()?.phase_t())
+    }
+
+    #[getter]
+    fn iterations(&self) -> PyResult<u64> {
+        Ok(self.lock()?.iterations())
+    }
+
+    #[getter]
+    fn total_iterations(&self) -> PyResult<u64> {
+        Ok(self.lock()?.total_iterations())
+    }
+
+    #[getter]
+    fn seed(&self) -> PyResult<u64> {
+        Ok(self.lock()?.seed())
+    }
+
+    fn config_json(&self) -> PyResult<String> {
+        Ok(self.lock()?.config().to_json())
+    }
+
+    /// The world's layout as JSON (arena, start, goal, lair, obstacles).
+    fn layout_json(&self) -> PyResult<String> {
+        let exp = self.lock()?;
+        serde_json::to_string(&exp.config().world.layout)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// Strided curves as columns of a tidy long table: phase, t, metric, cumulative, window, ...
+    fn curves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.lock()?.curves().clone();
+        let d = PyDict::new(py);
+        d.set_item("phase", c.phase.into_pyarray(py))?;
+        d.set_item("t", c.t.into_pyarray(py))?;
+        d.set_item("metric", c.metric.into_pyarray(py))?;
+        d.set_item("cumulative", c.cumulative.into_pyarray(py))?;
+        d.set_item("window", c.window.into_pyarray(py))?;
+        d.set_item("cum_correct", c.cum_correct.into_pyarray(py))?;
+        d.set_item("cum_total", c.cum_total.into_pyarray(py))?;
+        d.set_item("win_correct", c.win_correct.into_pyarray(py))?;
+        d.set_item("win_total", c.win_total.into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Per-phase final values, event counts and pooled P_basic / P_coord, as JSON.
+    fn summary_json(&self) -> PyResult<String> {
+        Ok(self.lock()?.summary().to_json())
+    }
+
+    /// The recorded trajectory (phase C) as columns.
+    fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let tr = self.lock()?.trajectory().clone();
+        let d = PyDict::new(py);
+        d.set_item("iteration", tr.iteration.into_pyarray(py))?;
+        d.set_item("robot_x", tr.robot_x.into_pyarray(py))?;
+        d.set_item("robot_y", tr.robot_y.into_pyarray(py))?;
+        d.set_item("object_x", tr.object_x.into_pyarray(py))?;
+        d.set_item("object_y", tr.object_y.into_pyarray(py))?;
+        d.set_item("mode", tr.mode.into_pyarray(py))?;
+        d.set_item("carrying", tr.carrying.into_pyarray(py))?;
+        d.set_item("behaviour", tr.behaviour.into_pyarray(py))?;
+        d.set_item("active_lcs", tr.active_lcs.into_pyarray(py))?;
+        d.set_item("events", tr.events.into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// The population of one LCS (`"l1"`, `"l2"`, `"l3"`, `"c1"`, `"c2"`) as columns.
+    fn rules<'py>(&self, py: Python<'py>, lcs: &str) -> PyResult<Bound<'py, PyDict>> {
+        let id = LcsId::from_name(lcs).ok_or_else(|| {
+            config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
+        })?;
+        let exp = self.lock()?;
+        crate::results::rules_dict(py, exp.controller().lcs(id))
+    }
+}
+
+/// Code -> label maps for the curve columns `phase` and `metric`.
+#[pyfunction]
+pub fn curve_labels<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let phases = PyDict::new(py);
+    for code in 0..=u8::MAX {
+        let label = phase_label(code);
+        if label != "?" {
+            phases.set_item(code, label)?;
+        }
+    }
+    let metrics = PyDict::new(py);
+    for m in Metric::ALL {
+        metrics.set_item(m.code(), m.name())?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("phase", phases)?;
+    d.set_item("metric", metrics)?;
+    Ok(d)
+}

@@ -1,0 +1,26 @@
+"""dlcs: enhanced distributed learning classifier systems for a simulated mobile robot.
+
+The per-iteration loop runs in Rust (``dlcs._core``); this package configures it, starts runs and
+returns results as polars DataFrames.
+
+- :class:`ClassifierSystem`: the generic classifier system on any binary-message task.
+- :class:`Experiment`: one run of the five-LCS robot controller through its training schedule.
+- :class:`ExperimentConfig`, :class:`LcsConfig`, :class:`WorldConfig`: configs (dataclasses, TOML).
+- :func:`run_many`: many seeds in parallel worker processes.
+"""
+
+from ._core import CheckpointError, ConfigError, DlcsError, __version__
+from .classifier import ClassifierSystem, multiplexer
+from .config import ExperimentConfig, LcsConfig, WorldConfig
+
+__all__ = [
+    "CheckpointError",
+    "ClassifierSystem",
+    "ConfigError",
+    "DlcsError",
+    "ExperimentConfig",
+    "LcsConfig",
+    "WorldConfig",
+    "__version__",
+    "multiplexer",
+]
