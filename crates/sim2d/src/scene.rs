@@ -1,27 +1,174 @@
 //! The static parry geometry of a world, built once from a [`Layout`]: walls and obstacles as one
 //! `Compound` for the robot, the same plus the lair for the moving object (which never enters L),
 //! and the body discs. All geometric queries of the crate go through here.
+//!
+//! Sweeps: the disc of radius r swept along a segment touches a shape iff the segment (a ray)
+//! touches the shape dilated by r (their Minkowski sum, the body's configuration space). So each
+//! body also has a configuration-space `Compound` whose leaves have analytic parry ray casts: a
+//! rectangle dilated by r is two cuboids (grown by r in x, in y) plus four corner balls, a disc
+//! grows by r, a convex polygon becomes a parry round polygon. One ray cast then answers what a
+//! GJK shape cast answers, several times faster; `sweep_reference` keeps the shape cast, and a
+//! test checks that both agree.
 
+use crate::geometry::parry::bounding_volume::Aabb;
 use crate::geometry::parry::math::Pose;
-use crate::geometry::parry::query::{self, PointQuery, Ray, RayCast, ShapeCastOptions};
-use crate::geometry::parry::shape::{Ball, Compound, Shape, SharedShape};
+#[cfg(test)]
+use crate::geometry::parry::query::{self, ShapeCastOptions};
+use crate::geometry::parry::query::{PointQuery, Ray, RayCast};
+#[cfg(test)]
+use crate::geometry::parry::shape::Shape;
+use crate::geometry::parry::shape::{Ball, Compound, SharedShape};
 use crate::geometry::{Real, Vector};
-use crate::layout::{Layout, Rect};
+use crate::layout::{Layout, Obstacle, Rect};
+
+/// Most leaves a [`Near`] list holds; beyond it queries fall back to the whole compound.
+const NEAR_CAP: usize = 48;
 
 /// Grid spacing of the scan that proves the object has somewhere to (re)spawn.
 const SPOT_SCAN_STEP: Real = 0.25;
 
 #[derive(Clone)]
 pub(crate) struct Scene {
-    /// Walls + obstacles (if enabled): what the robot collides with.
+    /// Walls + obstacles (if enabled): what the robot collides with; clearance and range rays.
     robot_statics: Compound,
+    /// The same dilated by the robot radius: move feasibility and look-ahead by ray casts.
+    robot_cspace: Compound,
     /// Walls + obstacles + the lair: what the object collides with.
     object_statics: Compound,
-    robot_ball: Ball,
+    /// The same dilated by the object radius.
+    object_cspace: Compound,
     object_ball: Ball,
     lair: Rect,
     /// A free object position found by the grid scan: the deterministic last resort of respawns.
     pub fallback_spot: Option<Vector>,
+}
+
+/// A static item before it becomes parry shapes.
+#[derive(Clone, Copy)]
+enum Item<'a> {
+    /// A wall slab; it reaches far beyond the arena, so growing it by r in both axes is its
+    /// exact dilation everywhere a body can be.
+    Wall(Rect),
+    Obstacle(&'a Obstacle),
+}
+
+fn rect_shape(r: &Rect, grow_x: Real, grow_y: Real) -> (Pose, SharedShape) {
+    let hx = 0.5 * (r.max[0] - r.min[0]) + grow_x;
+    let hy = 0.5 * (r.max[1] - r.min[1]) + grow_y;
+    (
+        Pose::from_translation(r.centre()),
+        SharedShape::cuboid(hx, hy),
+    )
+}
+
+fn shapes(items: &[Item], out: &mut Vec<(Pose, SharedShape)>) {
+    for it in items {
+        out.push(match it {
+            Item::Wall(r) => rect_shape(r, 0.0, 0.0),
+            Item::Obstacle(o) => o.shape(),
+        });
+    }
+}
+
+/// Minkowski sum of each item with a disc of radius `rad`, as leaves with analytic ray casts.
+fn dilated(items: &[Item], rad: Real, out: &mut Vec<(Pose, SharedShape)>) {
+    for it in items {
+        match it {
+            Item::Wall(r) => out.push(rect_shape(r, rad, rad)),
+            Item::Obstacle(Obstacle::Rect(r)) => {
+                out.push(rect_shape(r, rad, 0.0));
+                out.push(rect_shape(r, 0.0, rad));
+                for x in [r.min[0], r.max[0]] {
+                    for y in [r.min[1], r.max[1]] {
+                        out.push((Pose::translation(x, y), SharedShape::ball(rad)));
+                    }
+                }
+            }
+            Item::Obstacle(Obstacle::Disc { centre, radius }) => out.push((
+                Pose::translation(centre[0], centre[1]),
+                SharedShape::ball(radius + rad),
+            )),
+            Item::Obstacle(o @ Obstacle::Polygon(_)) => {
+                let (pose, shape) = o.shape();
+                let poly = shape
+                    .as_convex_polygon()
+                    .expect("a polygon obstacle is a parry convex polygon");
+                let round = SharedShape::round_convex_polyline(poly.points().to_vec(), rad)
+                    .expect("a validated convex polygon");
+                out.push((pose, round));
+            }
+        }
+    }
+}
+
+/// Leaves of one compound whose bounds meet a box around a point: the only ones a short ray
+/// from that point can hit. Fixed capacity, no allocation.
+#[derive(Clone, Copy)]
+pub(crate) struct Near {
+    idx: [u32; NEAR_CAP],
+    len: usize,
+    overflow: bool,
+}
+
+impl Near {
+    fn gather(c: &Compound, p: Vector, reach: Real) -> Near {
+        let mut near = Near {
+            idx: [0; NEAR_CAP],
+            len: 0,
+            overflow: false,
+        };
+        let aabb = Aabb::from_half_extents(p, Vector::splat(reach));
+        for i in c.bvh().intersect_aabb(&aabb) {
+            if near.len == NEAR_CAP {
+                near.overflow = true;
+                break;
+            }
+            near.idx[near.len] = i;
+            near.len += 1;
+        }
+        near
+    }
+
+    /// First hit of the ray within `max` against the gathered leaves of `c`.
+    #[inline]
+    fn cast(&self, c: &Compound, ray: &Ray, max: Real) -> Option<Real> {
+        if self.overflow {
+            return c.cast_ray(&Pose::IDENTITY, ray, max, true);
+        }
+        let shapes = c.shapes();
+        self.idx[..self.len]
+            .iter()
+            .filter_map(|&i| {
+                let (pose, shape) = &shapes[i as usize];
+                shape.cast_ray(pose, ray, max, true)
+            })
+            .reduce(Real::min)
+    }
+}
+
+/// The static geometry near the robot, gathered once per sensing (slow path only).
+pub(crate) struct RobotNear<'a> {
+    scene: &'a Scene,
+    cspace: Near,
+    statics: Near,
+}
+
+impl RobotNear<'_> {
+    /// Does the robot disc at `p` swept along the unit vector `u` for `max` touch anything?
+    /// `p` must be the point the list was gathered at and `max` within its reach.
+    #[inline]
+    pub fn sweep_hits(&self, p: Vector, u: Vector, max: Real) -> bool {
+        self.cspace
+            .cast(&self.scene.robot_cspace, &Ray::new(p, u), max)
+            .is_some()
+    }
+
+    /// Range ray from `p` along the unit vector `u`, within `max`.
+    #[inline]
+    pub fn ray(&self, p: Vector, u: Vector, max: Real) -> Option<Real> {
+        self.statics
+            .cast(&self.scene.robot_statics, &Ray::new(p, u), max)
+    }
 }
 
 impl std::fmt::Debug for Scene {
@@ -33,6 +180,7 @@ impl std::fmt::Debug for Scene {
     }
 }
 
+#[cfg(test)]
 /// Shape-cast options: an impact within `max` counts; touching while moving away does not.
 fn cast_options(max: Real) -> ShapeCastOptions {
     ShapeCastOptions {
@@ -49,47 +197,50 @@ impl Scene {
         // Walls are thick solid slabs just outside the arena, so a ray from inside always ends on
         // one and a disc outside the arena counts as overlapping.
         let t = w.max(h);
-        let mut shapes: Vec<(Pose, SharedShape)> = vec![
-            (
-                Pose::translation(0.5 * w, -0.5 * t),
-                SharedShape::cuboid(0.5 * w + t, 0.5 * t),
-            ),
-            (
-                Pose::translation(0.5 * w, h + 0.5 * t),
-                SharedShape::cuboid(0.5 * w + t, 0.5 * t),
-            ),
-            (
-                Pose::translation(-0.5 * t, 0.5 * h),
-                SharedShape::cuboid(0.5 * t, 0.5 * h + t),
-            ),
-            (
-                Pose::translation(w + 0.5 * t, 0.5 * h),
-                SharedShape::cuboid(0.5 * t, 0.5 * h + t),
-            ),
+        let mut items = vec![
+            Item::Wall(Rect::new([-t, -t], [w + t, 0.0])),
+            Item::Wall(Rect::new([-t, h], [w + t, h + t])),
+            Item::Wall(Rect::new([-t, -t], [0.0, h + t])),
+            Item::Wall(Rect::new([w, -t], [w + t, h + t])),
         ];
         if obstacles {
-            shapes.extend(layout.obstacles.iter().map(|o| o.shape()));
+            items.extend(layout.obstacles.iter().map(Item::Obstacle));
         }
-        let robot_statics = Compound::new(shapes.clone());
-        let c = layout.lair.centre();
-        shapes.push((
-            Pose::from_translation(c),
-            SharedShape::cuboid(
-                0.5 * (layout.lair.max[0] - layout.lair.min[0]),
-                0.5 * (layout.lair.max[1] - layout.lair.min[1]),
-            ),
-        ));
-        let object_statics = Compound::new(shapes);
+        let lair = Obstacle::Rect(layout.lair);
+        let compound = |items: &[Item], rad: Option<Real>| {
+            let mut v = Vec::new();
+            match rad {
+                None => shapes(items, &mut v),
+                Some(r) => dilated(items, r, &mut v),
+            }
+            Compound::new(v)
+        };
+        let robot_statics = compound(&items, None);
+        let robot_cspace = compound(&items, Some(robot_radius));
+        items.push(Item::Obstacle(&lair));
+        let object_statics = compound(&items, None);
+        let object_cspace = compound(&items, Some(object_radius));
         let mut scene = Scene {
             robot_statics,
+            robot_cspace,
             object_statics,
-            robot_ball: Ball::new(robot_radius),
+            object_cspace,
             object_ball: Ball::new(object_radius),
             lair: layout.lair,
             fallback_spot: None,
         };
         scene.fallback_spot = scene.find_object_spot(layout, 1.0);
         scene
+    }
+
+    /// Gather the leaves near the robot at `p` that sweeps of length <= `sweep` and range rays
+    /// of length <= `range` can hit.
+    pub fn robot_near(&self, p: Vector, sweep: Real, range: Real) -> RobotNear<'_> {
+        RobotNear {
+            scene: self,
+            cspace: Near::gather(&self.robot_cspace, p, sweep),
+            statics: Near::gather(&self.robot_statics, p, range),
+        }
     }
 
     /// Distance from the point `p` to the nearest wall or obstacle (0 inside one).
@@ -106,10 +257,19 @@ impl Scene {
             .distance_to_point(&Pose::IDENTITY, p, true)
     }
 
-    fn cast(statics: &Compound, ball: &Ball, p: Vector, dir: Vector, max: Real) -> bool {
+    #[cfg(test)]
+    /// The parry shape cast of a body disc against static shapes (reference for the
+    /// configuration-space ray casts): time of impact within `max`, if any.
+    fn sweep_reference(
+        statics: &Compound,
+        ball: &Ball,
+        p: Vector,
+        u: Vector,
+        max: Real,
+    ) -> Option<Real> {
         query::cast_shapes(
             &Pose::from_translation(p),
-            dir,
+            u,
             ball as &dyn Shape,
             &Pose::IDENTITY,
             Vector::ZERO,
@@ -117,28 +277,24 @@ impl Scene {
             cast_options(max),
         )
         .expect("ball against a compound of convex shapes is supported")
-        .is_some()
+        .map(|hit| hit.time_of_impact)
     }
 
-    /// Does the robot disc at `p`, swept along the unit vector `dir` for `max`, touch a wall or
-    /// an obstacle (parry shape cast / time of impact)?
+    /// Does the robot disc at `p`, swept along the unit vector `u` for `max`, touch a wall or
+    /// an obstacle? (A ray cast in the robot's configuration space.)
     #[inline]
-    pub fn robot_sweep_hits(&self, p: Vector, dir: Vector, max: Real) -> bool {
-        Self::cast(&self.robot_statics, &self.robot_ball, p, dir, max)
+    pub fn robot_sweep_hits(&self, p: Vector, u: Vector, max: Real) -> bool {
+        self.robot_cspace
+            .cast_ray(&Pose::IDENTITY, &Ray::new(p, u), max, true)
+            .is_some()
     }
 
     /// The same for the object disc, against walls, obstacles and the lair.
     #[inline]
-    pub fn object_sweep_hits(&self, p: Vector, dir: Vector, max: Real) -> bool {
-        Self::cast(&self.object_statics, &self.object_ball, p, dir, max)
-    }
-
-    /// Range sensor: distance along the unit vector `dir` from `p` to the first wall or
-    /// obstacle, if within `max`.
-    #[inline]
-    pub fn ray(&self, p: Vector, dir: Vector, max: Real) -> Option<Real> {
-        self.robot_statics
-            .cast_ray(&Pose::IDENTITY, &Ray::new(p, dir), max, true)
+    pub fn object_sweep_hits(&self, p: Vector, u: Vector, max: Real) -> bool {
+        self.object_cspace
+            .cast_ray(&Pose::IDENTITY, &Ray::new(p, u), max, true)
+            .is_some()
     }
 
     /// Is `p` inside the lair rectangle (boundary included)?
@@ -204,6 +360,70 @@ mod tests {
         assert!(s.in_lair(p));
     }
 
+    /// Configuration-space ray casts agree with parry's shape casts of the disc (up to the
+    /// about 1e-5 precision of GJK's time of impact; the analytic ray casts are exact), for every
+    /// obstacle kind and the walls.
+    #[test]
+    fn cspace_rays_agree_with_shape_casts() {
+        let mut layout = Layout::default();
+        layout.obstacles.push(Obstacle::Disc {
+            centre: [25.0, 36.0],
+            radius: 1.5,
+        });
+        layout.obstacles.push(Obstacle::Polygon(vec![
+            [14.0, 33.0],
+            [19.0, 32.0],
+            [17.0, 37.0],
+        ]));
+        let s = Scene::new(&layout, true, 0.35, 0.35);
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rand = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (mut hits, mut n) = (0, 0);
+        while n < 20_000 {
+            let p = Vector::new(40.0 * rand(), 40.0 * rand());
+            if s.clearance(p) <= 0.35 + 1e-6 {
+                continue;
+            }
+            n += 1;
+            let a = std::f64::consts::TAU * rand();
+            let u = Vector::new(a.sin(), a.cos());
+            let max = 0.2 + 2.0 * rand();
+            let reference = Scene::sweep_reference(&s.robot_statics, &Ball::new(0.35), p, u, max);
+            let ray = s
+                .robot_cspace
+                .cast_ray(&Pose::IDENTITY, &Ray::new(p, u), max, true);
+            let near = s.robot_near(p, max, max);
+            assert_eq!(
+                near.sweep_hits(p, u, max),
+                ray.is_some(),
+                "near list at {p:?}"
+            );
+            match (reference, ray) {
+                (Some(a), Some(b)) => {
+                    hits += 1;
+                    assert!((a - b).abs() < 1e-5, "toi {a} vs {b} at {p:?} along {u:?}");
+                }
+                (None, None) => {}
+                (a, b) => {
+                    let t = a.or(b).unwrap();
+                    assert!(
+                        t > max - 1e-6,
+                        "only one hit ({a:?}, {b:?}) at {p:?} along {u:?}"
+                    );
+                }
+            }
+        }
+        assert!(
+            hits > 1000,
+            "the sample must hit often enough to mean something: {hits}"
+        );
+    }
+
     #[test]
     fn sweeps_and_rays_hit_what_is_in_the_way() {
         let s = scene();
@@ -211,8 +431,11 @@ mod tests {
         assert!(s.robot_sweep_hits(p, DIRECTIONS[2], 1.0), "east into O1");
         assert!(!s.robot_sweep_hits(p, DIRECTIONS[2], 0.6));
         assert!(!s.robot_sweep_hits(p, DIRECTIONS[6], 1.0), "west is free");
-        let d = s.ray(p, DIRECTIONS[2], 2.0).unwrap();
+        let near = s.robot_near(p, 1.5, 2.0);
+        assert!(near.sweep_hits(p, DIRECTIONS[2], 1.0));
+        assert!(!near.sweep_hits(p, DIRECTIONS[6], 1.0));
+        let d = near.ray(p, DIRECTIONS[2], 2.0).unwrap();
         assert!((d - 1.0).abs() < 1e-9, "ray east hits O1 at 1.0, got {d}");
-        assert_eq!(s.ray(p, DIRECTIONS[6], 2.0), None);
+        assert_eq!(near.ray(p, DIRECTIONS[6], 2.0), None);
     }
 }

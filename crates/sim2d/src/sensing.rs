@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::EscapeTarget;
 use crate::geometry::{DIRECTIONS, Real, Vector, sector, turn_steps};
-use crate::world::World;
+use crate::scene::RobotNear;
+use crate::world::{FAST_EPS, World};
 
 /// The four behaviours (B3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -166,32 +167,35 @@ impl World {
         let carrying = st.carrying;
         let danger = st.danger();
 
-        let feasible = if c > cfg.robot_radius + step + crate::world::FAST_EPS {
+        // Slow path only: gather the static leaves within reach once, then every sweep and
+        // ray below is tested against those few leaves.
+        let look = cfg.blocked_lookahead * step;
+        let near = (c <= self.robot_reach)
+            .then(|| self.scene.robot_near(r, look.max(step), cfg.sensor_range));
+        let hits = |d: u8, len: Real| {
+            near.as_ref()
+                .is_some_and(|n| n.sweep_hits(r, DIRECTIONS[d as usize], len))
+        };
+        let lookahead_hits = |d: u8| c <= cfg.robot_radius + look + FAST_EPS && hits(d, look);
+
+        let feasible = if c > cfg.robot_radius + step + FAST_EPS {
             0xFF
         } else {
-            (0..8u8).fold(0, |m, d| {
-                if self.feasible_at(r, c, d) {
-                    m | 1 << d
-                } else {
-                    m
-                }
-            })
+            (0..8u8).fold(0, |m, d| if hits(d, step) { m } else { m | 1 << d })
         };
 
         let d_star = sector(r, target);
-        let blocked = feasible >> d_star & 1 == 0 || self.lookahead_hits(r, c, d_star);
-        let l2_dir = if blocked {
-            d_star
-        } else if c > cfg.sensor_range {
-            0
-        } else {
-            self.nearest_ray_hit(r).unwrap_or(0)
+        let blocked = feasible >> d_star & 1 == 0 || lookahead_hits(d_star);
+        let l2_dir = match &near {
+            Some(n) if !blocked && c <= cfg.sensor_range => nearest_ray_hit(n, r, cfg.sensor_range),
+            _ if blocked => d_star,
+            _ => 0,
         };
 
         let gain_l1 = step_gains(r, target, step, feasible, 1.0);
         let correct_l1 = argmax_mask(&gain_l1, feasible, tol);
         let correct_l2 = if blocked {
-            self.avoid_set(r, c, d_star, feasible)
+            avoid_set(d_star, feasible, lookahead_hits)
         } else {
             feasible
         };
@@ -239,33 +243,32 @@ impl World {
             gain_l3,
         }
     }
+}
 
-    /// Direction of the nearest wall/obstacle among the 8 range rays (lowest d on ties).
-    fn nearest_ray_hit(&self, r: Vector) -> Option<u8> {
-        let range = self.config.sensor_range;
-        let mut best: Option<(Real, u8)> = None;
-        for (d, u) in DIRECTIONS.iter().enumerate() {
-            if let Some(t) = self.scene.ray(r, *u, range)
-                && best.is_none_or(|(bt, _)| t < bt)
-            {
-                best = Some((t, d as u8));
-            }
+/// Direction of the nearest wall/obstacle among the 8 range rays (lowest d on ties), 0 if none.
+fn nearest_ray_hit(near: &RobotNear, r: Vector, range: Real) -> u8 {
+    let mut best: Option<(Real, u8)> = None;
+    for (d, u) in DIRECTIONS.iter().enumerate() {
+        if let Some(t) = near.ray(r, *u, range)
+            && best.is_none_or(|(bt, _)| t < bt)
+        {
+            best = Some((t, d as u8));
         }
-        best.map(|(_, d)| d)
     }
+    best.map_or(0, |(_, d)| d)
+}
 
-    /// C_L2 when blocked (B6): feasible d != d* at most 90 deg from d* whose look-ahead is free;
-    /// if none, drop the look-ahead; if none, F minus d*; if none, F.
-    fn avoid_set(&self, r: Vector, c: Real, d_star: u8, feasible: u8) -> u8 {
-        let aside = (0..8u8)
-            .filter(|&d| feasible >> d & 1 == 1 && matches!(turn_steps(d, d_star), 1 | 2))
-            .fold(0u8, |m, d| m | 1 << d);
-        let clear = (0..8u8)
-            .filter(|&d| aside >> d & 1 == 1 && !self.lookahead_hits(r, c, d))
-            .fold(0u8, |m, d| m | 1 << d);
-        [clear, aside, feasible & !(1 << d_star), feasible]
-            .into_iter()
-            .find(|&m| m != 0)
-            .unwrap_or(0)
-    }
+/// C_L2 when blocked (B6): feasible d != d* at most 90 deg from d* whose look-ahead is free;
+/// if none, drop the look-ahead; if none, F minus d*; if none, F.
+fn avoid_set(d_star: u8, feasible: u8, lookahead_hits: impl Fn(u8) -> bool) -> u8 {
+    let aside = (0..8u8)
+        .filter(|&d| feasible >> d & 1 == 1 && matches!(turn_steps(d, d_star), 1 | 2))
+        .fold(0u8, |m, d| m | 1 << d);
+    let clear = (0..8u8)
+        .filter(|&d| aside >> d & 1 == 1 && !lookahead_hits(d))
+        .fold(0u8, |m, d| m | 1 << d);
+    [clear, aside, feasible & !(1 << d_star), feasible]
+        .into_iter()
+        .find(|&m| m != 0)
+        .unwrap_or(0)
 }
