@@ -183,6 +183,9 @@ pub struct ScheduleConfig {
     pub a2_p_blocked: f64,
     /// Length of the A3 danger and calm episodes (SPEC B19: 25).
     pub a3_episode: u64,
+    /// All five LCSs keep learning in the test phase C (SPEC (e) open decision 6; default
+    /// off, "fixing the system").
+    pub test_learning: bool,
 }
 
 impl Default for ScheduleConfig {
@@ -194,6 +197,7 @@ impl Default for ScheduleConfig {
             holistic_phases: 5,
             a2_p_blocked: 0.5,
             a3_episode: 25,
+            test_learning: false,
         }
     }
 }
@@ -208,7 +212,7 @@ impl ScheduleConfig {
     /// The phases in order, with their plans.
     pub fn plans(&self) -> Vec<PhasePlan> {
         let n = self.phase_length();
-        match self.kind {
+        let mut plans = match self.kind {
             ScheduleKind::Staged => [
                 Phase::A1,
                 Phase::A2,
@@ -224,7 +228,13 @@ impl ScheduleConfig {
                 Phase::Holistic.plan(n * self.holistic_phases),
                 Phase::C.plan(n),
             ],
+        };
+        if self.test_learning {
+            for p in plans.iter_mut().filter(|p| p.phase == Phase::C) {
+                p.learning = LcsSet::ALL;
+            }
         }
+        plans
     }
 
     /// Total iterations of the whole schedule.
@@ -386,6 +396,12 @@ mod tests {
         assert_eq!(plans[0].length, 500);
         assert_eq!(plans[0].learning, LcsSet::ALL);
         assert_eq!(plans[1].phase, Phase::C);
+        assert!(plans[1].learning.is_empty());
+        let cfg = ScheduleConfig {
+            test_learning: true,
+            ..cfg
+        };
+        assert_eq!(cfg.plans()[1].learning, LcsSet::ALL);
     }
 
     #[test]
