@@ -1,1 +1,88 @@
-fn main() {}
+//! The hot loop of lcs-core: match set + auction over populations of 100 .. 100,000 classifiers
+//! with conditions of 4, 64 and 256 positions (classifiers per second), and one whole SCS step on
+//! the 6-multiplexer with N = 400 (iterations per second).
+//!
+//! `cargo bench --bench match_and_bid -- --quick`
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use lcs_core::ga::GaTrigger;
+use lcs_core::{ClassifierSystem, LcsConfig, tasks};
+
+fn messages(len: usize, n: usize) -> Vec<Vec<u64>> {
+    let words = len.div_ceil(64);
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    (0..n)
+        .map(|_| {
+            (0..words)
+                .map(|w| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    x & lcs_core::condition::word_mask(len, w)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn match_and_bid(c: &mut Criterion) {
+    let mut group = c.benchmark_group("match_and_bid");
+    group.warm_up_time(std::time::Duration::from_millis(300));
+    group.measurement_time(std::time::Duration::from_secs(1));
+    for len in [4usize, 64, 256] {
+        for n in [100usize, 1_000, 10_000, 100_000] {
+            // Frozen: match + deterministic auction, no strength changes, so every iteration
+            // does the same work; P#_init 0.2 as in the robot LCSs.
+            let config = LcsConfig {
+                condition_len: len,
+                action_len: 4,
+                population: n,
+                ..LcsConfig::default()
+            };
+            let mut lcs = ClassifierSystem::new(config, 1).unwrap();
+            lcs.set_learning(false);
+            let msgs = messages(len, 64);
+            group.throughput(Throughput::Elements(n as u64));
+            group.bench_with_input(BenchmarkId::new(format!("len{len}"), n), &n, |b, _| {
+                let mut i = 0;
+                b.iter(|| {
+                    i = (i + 1) & 63;
+                    black_box(lcs.step(black_box(&msgs[i])))
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn scs_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scs_step");
+    group.warm_up_time(std::time::Duration::from_millis(300));
+    group.measurement_time(std::time::Duration::from_secs(1));
+    let mut config = LcsConfig {
+        condition_len: 6,
+        action_len: 1,
+        population: 400,
+        p_general: 0.5,
+        ..LcsConfig::default()
+    };
+    config.ga.trigger = GaTrigger::Period { period: 100 };
+    let mut lcs = ClassifierSystem::new(config, 1).unwrap();
+    let (msgs, outs) = tasks::multiplexer(2, 4096, 2);
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("multiplexer6_n400_learning", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 4095;
+            let a = lcs.step(&msgs[i..=i]);
+            lcs.reinforce(if a == outs[i] { 1.0 } else { 0.0 });
+            lcs.end_cycle();
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, match_and_bid, scs_step);
+criterion_main!(benches);

@@ -250,11 +250,19 @@ fn match_single_word(care: &[u64], value: &[u64], m: u64, out: &mut Vec<u32>) {
     let mut care_chunks = care.chunks_exact(LANES);
     let mut value_chunks = value.chunks_exact(LANES);
     for (c, v) in (&mut care_chunks).zip(&mut value_chunks) {
-        let mut bits = 0u64;
-        for k in 0..LANES {
-            bits |= u64::from((m ^ v[k]) & c[k] == 0) << k;
+        // Pass 1, vectorisable with plain SSE2 u64 ops: does any row of this block match?
+        // x == 0  <=>  (x | -x) has its top bit clear.
+        let any = c.iter().zip(v).fold(0u64, |acc, (&c, &v)| {
+            let x = (m ^ v) & c;
+            acc | !(x | x.wrapping_neg())
+        }) >> 63;
+        if any != 0 {
+            let mut bits = 0u64;
+            for k in 0..LANES {
+                bits |= u64::from((m ^ v[k]) & c[k] == 0) << k;
+            }
+            push_set_bits(bits, base, out);
         }
-        push_set_bits(bits, base, out);
         base += LANES as u32;
     }
     let mut bits = 0u64;

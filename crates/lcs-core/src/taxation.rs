@@ -76,8 +76,34 @@ impl TaxConfig {
                 }
             }
         } else {
-            for (s, &m) in strength.iter_mut().zip(matched) {
-                charge(s, if m { life + bid } else { life });
+            // Four partial sums break the serial dependency of one float accumulator.
+            let mut partial = [0.0f64; 4];
+            let mut lowest = f64::INFINITY;
+            let mut chunks = strength.chunks_exact_mut(4).zip(matched.chunks_exact(4));
+            for (s4, m4) in &mut chunks {
+                for k in 0..4 {
+                    let t = if m4[k] { life + bid } else { life } * s4[k];
+                    partial[k] += t;
+                    s4[k] -= t;
+                    lowest = lowest.min(s4[k]);
+                }
+            }
+            taxes += partial.iter().sum::<f64>();
+            let tail = strength.len() - strength.len() % 4;
+            for (s, &m) in strength[tail..].iter_mut().zip(&matched[tail..]) {
+                let t = if m { life + bid } else { life } * *s;
+                taxes += t;
+                *s -= t;
+                lowest = lowest.min(*s);
+            }
+            // Floor pass only when some strength fell below S_min (rare).
+            if lowest < s_min {
+                for s in strength.iter_mut() {
+                    if *s < s_min {
+                        floor += s_min - *s;
+                        *s = s_min;
+                    }
+                }
             }
         }
         ledger.taxes += taxes;

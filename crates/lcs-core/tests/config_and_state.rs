@@ -7,9 +7,15 @@ use lcs_core::{ClassifierSystem, Error, LcsConfig, tasks};
 fn defaults_are_the_standard_system_of_b22() {
     let c = LcsConfig::default();
     assert_eq!((c.condition_len, c.action_len, c.population), (4, 4, 100));
-    assert_eq!((c.p_general, c.initial_strength, c.strength_min), (0.2, 10.0, 0.1));
+    assert_eq!(
+        (c.p_general, c.initial_strength, c.strength_min),
+        (0.2, 10.0, 0.1)
+    );
     let a = c.auction;
-    assert_eq!((a.cbid, a.bid_sigma, a.bid1, a.bid2, a.ebid1, a.ebid2), (0.1, 0.075, 1.0, 0.0, 1.0, 0.0));
+    assert_eq!(
+        (a.cbid, a.bid_sigma, a.bid1, a.bid2, a.ebid1, a.ebid2),
+        (0.1, 0.075, 1.0, 0.0, 1.0, 0.0)
+    );
     assert_eq!((c.tax.bid_tax, c.tax.life_tax), (0.01, 0.001));
     assert!(c.payment.bucket_brigade);
     assert_eq!(c.ga.trigger, GaTrigger::Period { period: 100 });
@@ -35,11 +41,41 @@ fn validation_names_the_field_and_value() {
         "config field 'ga.p_mut' = 1.5: expected a probability in [0, 1]"
     );
     let d = LcsConfig::default;
-    assert_eq!(field_of(LcsConfig { condition_len: 0, ..d() }), "condition_len");
-    assert_eq!(field_of(LcsConfig { action_len: 65, ..d() }), "action_len");
-    assert_eq!(field_of(LcsConfig { action_len: 0, ..d() }), "action_len");
-    assert_eq!(field_of(LcsConfig { population: 0, ..d() }), "population");
-    assert_eq!(field_of(LcsConfig { p_general: -0.1, ..d() }), "p_general");
+    assert_eq!(
+        field_of(LcsConfig {
+            condition_len: 0,
+            ..d()
+        }),
+        "condition_len"
+    );
+    assert_eq!(
+        field_of(LcsConfig {
+            action_len: 65,
+            ..d()
+        }),
+        "action_len"
+    );
+    assert_eq!(
+        field_of(LcsConfig {
+            action_len: 0,
+            ..d()
+        }),
+        "action_len"
+    );
+    assert_eq!(
+        field_of(LcsConfig {
+            population: 0,
+            ..d()
+        }),
+        "population"
+    );
+    assert_eq!(
+        field_of(LcsConfig {
+            p_general: -0.1,
+            ..d()
+        }),
+        "p_general"
+    );
     let mut c = d();
     c.tax.life_tax = -0.001;
     assert_eq!(field_of(c), "tax.life_tax");
@@ -49,25 +85,51 @@ fn validation_names_the_field_and_value() {
     let mut c = d();
     c.ga.trigger = GaTrigger::Period { period: 0 };
     assert_eq!(field_of(c), "ga.trigger.period");
-    let c = LcsConfig { population: 2, initial_rules: vec!["01#:0110".into()], ..d() };
+    let c = LcsConfig {
+        population: 2,
+        initial_rules: vec!["01#:0110".into()],
+        ..d()
+    };
     let e = c.validate().unwrap_err().to_string();
-    assert!(e.starts_with("config field 'initial_rules[0]' = '01#:0110'"), "{e}");
+    assert!(
+        e.starts_with("config field 'initial_rules[0]' = '01#:0110'"),
+        "{e}"
+    );
     assert!(e.contains("4 positions"), "{e}");
-    let c = LcsConfig { population: 2, initial_rules: vec!["01#1:0110".into(), "01x1:0110".into()], ..d() };
+    let c = LcsConfig {
+        population: 2,
+        initial_rules: vec!["01#1:0110".into(), "01x1:0110".into()],
+        ..d()
+    };
     let e = c.validate().unwrap_err().to_string();
-    assert!(e.starts_with("config field 'initial_rules[1]'") && e.contains("position 3"), "{e}");
+    assert!(
+        e.starts_with("config field 'initial_rules[1]'") && e.contains("position 3"),
+        "{e}"
+    );
 }
 
 #[test]
 fn json_reads_tagged_strategies_and_rejects_unknown_keys() {
-    let c = LcsConfig::from_json(r#"{"condition_len": 6, "ga": {"trigger": {"kind": "period", "period": 5000}}}"#).unwrap();
+    let c = LcsConfig::from_json(
+        r#"{"condition_len": 6, "ga": {"trigger": {"kind": "period", "period": 5000}}}"#,
+    )
+    .unwrap();
     assert_eq!(c.condition_len, 6);
     assert_eq!(c.ga.trigger, GaTrigger::Period { period: 5000 });
     assert_eq!(c.ga.p_mut, 0.02);
-    let c = LcsConfig::from_json(r#"{"ga": {"trigger": {"kind": "never"}}, "covering": {"kind": "none"}}"#).unwrap();
+    let c = LcsConfig::from_json(
+        r#"{"ga": {"trigger": {"kind": "never"}}, "covering": {"kind": "none"}}"#,
+    )
+    .unwrap();
     assert_eq!(c.ga.trigger, GaTrigger::Never);
-    assert!(matches!(LcsConfig::from_json(r#"{"ga": {"p_mutt": 0.1}}"#), Err(Error::Json(_))));
-    assert!(matches!(LcsConfig::from_json(r#"{"ga": {"p_mut": 2.0}}"#), Err(Error::Config { .. })));
+    assert!(matches!(
+        LcsConfig::from_json(r#"{"ga": {"p_mutt": 0.1}}"#),
+        Err(Error::Json(_))
+    ));
+    assert!(matches!(
+        LcsConfig::from_json(r#"{"ga": {"p_mut": 2.0}}"#),
+        Err(Error::Config { .. })
+    ));
     let back = LcsConfig::from_json(&c.to_json()).unwrap();
     assert_eq!(back, c);
 }
@@ -81,7 +143,17 @@ fn rule_parse_errors_name_the_rule_and_position() {
         "rule 1 '01#1:01a0' at position 8: expected 0 or 1 in the action, found 'a'"
     );
     let e = ClassifierSystem::from_rules(c.clone(), &["0?#1:0110"], 1).unwrap_err();
-    assert!(matches!(e, Error::Rule { index: 0, position: 2, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::Rule {
+                index: 0,
+                position: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = ClassifierSystem::from_rules(c.clone(), &["01#10110"], 1).unwrap_err();
     assert!(e.to_string().contains("expected ':'"), "{e}");
     let e = ClassifierSystem::from_rules(c, &["01#1:0110 -3"], 1).unwrap_err();
@@ -90,7 +162,9 @@ fn rule_parse_errors_name_the_rule_and_position() {
 
 #[test]
 fn rules_print_as_written_and_strength_is_optional() {
-    let lcs = ClassifierSystem::from_rules(LcsConfig::default(), &["01#1:0110", "####:1111 2.5"], 1).unwrap();
+    let lcs =
+        ClassifierSystem::from_rules(LcsConfig::default(), &["01#1:0110", "####:1111 2.5"], 1)
+            .unwrap();
     assert_eq!(lcs.rule_string(0), "01#1:0110");
     assert_eq!(lcs.rule_string(1), "####:1111");
     assert_eq!(lcs.store().strengths(), &[10.0, 2.5]);
@@ -106,7 +180,12 @@ fn drive(lcs: &mut ClassifierSystem, n: usize, seed: u64) {
 }
 
 fn mux_config() -> LcsConfig {
-    let mut c = LcsConfig { condition_len: 6, action_len: 1, p_general: 0.4, ..LcsConfig::default() };
+    let mut c = LcsConfig {
+        condition_len: 6,
+        action_len: 1,
+        p_general: 0.4,
+        ..LcsConfig::default()
+    };
     c.ga.trigger = GaTrigger::Period { period: 50 };
     c
 }
@@ -129,7 +208,10 @@ fn same_seed_same_run_and_checkpoints_resume_exactly() {
     drive(&mut a, 2000, 8);
     drive(&mut resumed, 2000, 8);
     assert_eq!(a.to_bytes(), resumed.to_bytes());
-    assert!(matches!(ClassifierSystem::from_bytes(&[1, 2, 3]), Err(Error::Checkpoint(_))));
+    assert!(matches!(
+        ClassifierSystem::from_bytes(&[1, 2, 3]),
+        Err(Error::Checkpoint(_))
+    ));
 }
 
 #[test]

@@ -33,7 +33,8 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn auction_tax_clearinghouse_reinforcement_in_scs_order() {
     // cbid 0.1, bid tax 0.01, life tax 0.001, BB on, no noise.
-    let mut lcs = ClassifierSystem::from_rules(config(2, 1, 0.0, true), &["1#:1 20", "#1:0 10"], 1).unwrap();
+    let mut lcs =
+        ClassifierSystem::from_rules(config(2, 1, 0.0, true), &["1#:1 20", "#1:0 10"], 1).unwrap();
     // Cycle 1, message 11: both match; B = 2.0 and 1.0; classifier 0 wins.
     assert_eq!(lcs.step(&[0b11]), 1);
     assert_eq!(lcs.last().winner, 0);
@@ -60,7 +61,8 @@ fn auction_tax_clearinghouse_reinforcement_in_scs_order() {
 #[test]
 fn analytic_steady_state_strength() {
     // S_ss = R / (cbid + Tax_bid + Tax_life) = 1 / 0.111 = 9.009 with BB off.
-    let mut lcs = ClassifierSystem::from_rules(config(4, 4, 0.075, false), &["####:0001"], 3).unwrap();
+    let mut lcs =
+        ClassifierSystem::from_rules(config(4, 4, 0.075, false), &["####:0001"], 3).unwrap();
     for _ in 0..500 {
         lcs.step(&[0b1010]);
         lcs.reinforce(1.0);
@@ -71,7 +73,8 @@ fn analytic_steady_state_strength() {
     eprintln!("steady state BB off: {s:.6} (analytic {expected:.6})");
     assert!((s - expected).abs() / expected < 0.01, "{s}");
     // With the bucket brigade the lone winner pays itself: S_ss = R / (Tax_bid + Tax_life).
-    let mut lcs = ClassifierSystem::from_rules(config(4, 4, 0.075, true), &["####:0001"], 3).unwrap();
+    let mut lcs =
+        ClassifierSystem::from_rules(config(4, 4, 0.075, true), &["####:0001"], 3).unwrap();
     for _ in 0..5000 {
         lcs.step(&[0b0110]);
         lcs.reinforce(1.0);
@@ -85,7 +88,8 @@ fn analytic_steady_state_strength() {
 
 #[test]
 fn no_match_means_the_old_winner_acts_again_and_pays_its_stored_bid() {
-    let mut lcs = ClassifierSystem::from_rules(config(2, 2, 0.0, false), &["00:01", "11:10"], 5).unwrap();
+    let mut lcs =
+        ClassifierSystem::from_rules(config(2, 2, 0.0, false), &["00:01", "11:10"], 5).unwrap();
     assert_eq!(lcs.step(&[0b11]), 0b10);
     lcs.reinforce(0.0);
     lcs.end_cycle();
@@ -99,7 +103,10 @@ fn no_match_means_the_old_winner_acts_again_and_pays_its_stored_bid() {
     assert_eq!(rec.match_set_size, 0);
     assert_eq!(lcs.counters().fallback_events, 1);
     let after = lcs.store().strength(1);
-    assert!(close(after, before * (1.0 - 0.001) - stored_bid), "{before} {after} {stored_bid}");
+    assert!(
+        close(after, before * (1.0 - 0.001) - stored_bid),
+        "{before} {after} {stored_bid}"
+    );
 }
 
 #[test]
@@ -114,7 +121,13 @@ fn frozen_mode_is_deterministic_and_changes_no_strength() {
     for m in 0..200u64 {
         let msg = m % 8;
         let a = lcs.step(&[msg]);
-        let expected = if msg & 0b010 != 0 { 0 } else if msg & 0b100 != 0 { 1 } else { a };
+        let expected = if msg & 0b010 != 0 {
+            0
+        } else if msg & 0b100 != 0 {
+            1
+        } else {
+            a
+        };
         assert_eq!(a, expected, "message {msg:03b}");
         lcs.reinforce(1.0);
         lcs.end_cycle();

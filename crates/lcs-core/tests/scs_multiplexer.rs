@@ -64,9 +64,16 @@ fn multiplexer_semantics_match_scs() {
         let action: u64 = action.parse().unwrap();
         for m in 0u64..64 {
             let text = format!("{m:06b}");
-            let matched = cond.chars().zip(text.chars()).all(|(c, b)| c == '#' || c == b);
+            let matched = cond
+                .chars()
+                .zip(text.chars())
+                .all(|(c, b)| c == '#' || c == b);
             if matched {
-                assert_eq!(tasks::multiplexer_output(2, m), action, "rule {rule} message {text}");
+                assert_eq!(
+                    tasks::multiplexer_output(2, m),
+                    action,
+                    "rule {rule} message {text}"
+                );
             }
         }
     }
@@ -91,7 +98,8 @@ fn fig_6_18_perfect_rules_reach_090_within_1000_iterations() {
 fn lessthan_last_1000(bid1: f64, bid2: f64) -> f64 {
     let mut total = 0.0;
     for seed in 0..10 {
-        let mut lcs = ClassifierSystem::from_rules(scs_config(bid1, bid2), &LESSTHAN, seed).unwrap();
+        let mut lcs =
+            ClassifierSystem::from_rules(scs_config(bid1, bid2), &LESSTHAN, seed).unwrap();
         let correct = run(&mut lcs, 5000, 200 + seed);
         total += proportion(&correct[4000..]);
     }
