@@ -485,3 +485,28 @@ fn obstacles_can_be_switched_off_and_on() {
             .contains("'p_danger'")
     );
 }
+
+#[test]
+fn trajectory_records_rows_only_when_enabled_and_up_to_its_limit() {
+    use sim2d::Trajectory;
+    let mut w = open_world();
+    w.place(v(20.0, 20.0), v(20.0, 20.9)).unwrap();
+    let mut off = Trajectory::disabled();
+    let mut on = Trajectory::enabled(3);
+    for _ in 0..5 {
+        let out = w.execute(W);
+        let ev = w.update_objects();
+        off.record(&w, Some(Behaviour::Chase), Some(1), out, ev);
+        on.record(&w, Some(Behaviour::Chase), Some(1), out, ev);
+    }
+    assert!(off.is_empty() && off.robot_x.capacity() == 0);
+    assert_eq!(on.len(), 3);
+    assert_eq!(on.iteration, vec![1, 2, 3]);
+    assert_eq!(on.robot_x, vec![19.0, 18.0, 17.0]);
+    assert!(
+        on.carrying[0] && on.object_x[0].is_nan(),
+        "caught on the first iteration"
+    );
+    assert_eq!(on.events[0] & sim2d::Events::CAUGHT, sim2d::Events::CAUGHT);
+    assert_eq!(on.behaviour, vec![0, 0, 0]);
+}
