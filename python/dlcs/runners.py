@@ -7,6 +7,7 @@ returns a :class:`RunResult` of small polars DataFrames.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -66,7 +67,9 @@ def run_many(
             results[seed] = run_one(text, seed)
             bar.update()
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # spawn, not fork: polars' thread pool does not survive a fork (workers would deadlock).
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
             futures = {pool.submit(run_one, text, seed): seed for seed in seeds}
             for fut in as_completed(futures):
                 results[futures[fut]] = fut.result()

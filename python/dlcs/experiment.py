@@ -1,0 +1,215 @@
+"""One run of the five-LCS robot controller through its training schedule.
+
+    >>> exp = dlcs.Experiment(dlcs.ExperimentConfig(), seed=1000)
+    >>> exp.run()                       # the whole schedule, with a progress bar
+    >>> exp.summary()                   # final performance per phase and metric
+
+Tables (polars DataFrames):
+
+- ``curves()``: tidy long curves ``phase, t, metric, cumulative, window`` (plus the counts behind
+  them), one row per metric every ``recording.curve_stride`` iterations. Phases are ``A1 A2 A3 B1
+  B2 C`` (or ``holistic``); phase ``A`` holds P_basic (A1-A3 pooled by t) and ``B`` P_coord.
+- ``summary()``: ``phase, metric, cumulative, window, correct, total`` at the end of each phase,
+  plus ``phase="A", metric="basic"`` and ``phase="B", metric="coord"``.
+- ``events()``: per phase: catches, deliveries, captures, collisions, danger onsets, and per LCS
+  GA calls, covering events and fallbacks.
+- ``trajectory()``: the recorded phase-C iterations: robot and object positions, the active
+  behaviour and the events of each iteration.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from functools import cache
+from typing import Any
+
+import polars as pl
+from tqdm.auto import tqdm
+
+from . import _core
+from .config import ExperimentConfig
+
+LCS_NAMES = ("l1", "l2", "l3", "c1", "c2")
+BEHAVIOURS = ("chase", "approach", "avoid", "escape")
+# Bits of the trajectory's `events` column (sim2d Events::bits and the COLLISION flag).
+EVENT_BITS = {
+    "caught": 1,
+    "delivered": 2,
+    "respawned": 4,
+    "danger_started": 8,
+    "hidden": 16,
+    "timeout": 32,
+    "captured": 64,
+    "collided": 1 << 15,
+}
+
+
+@cache
+def _labels() -> tuple[dict[int, str], dict[int, str]]:
+    labels = _core.curve_labels()
+    return dict(labels["phase"]), dict(labels["metric"])
+
+
+def _code_column(codes: Any, mapping: dict[int, str], name: str) -> pl.Series:
+    keys = pl.Series(name, codes)
+    return keys.replace_strict(mapping, return_dtype=pl.String)
+
+
+class Experiment:
+    """A DLCS run. The loop runs in Rust; Python is called once per chunk, never per iteration."""
+
+    def __init__(self, config: ExperimentConfig | None = None, *, seed: int = 0) -> None:
+        self.config = config if config is not None else ExperimentConfig()
+        self._exp = _core.Experiment(self.config.to_json(), seed=seed)
+
+    @property
+    def seed(self) -> int:
+        return self._exp.seed
+
+    @property
+    def finished(self) -> bool:
+        return self._exp.finished
+
+    @property
+    def phase(self) -> str | None:
+        """The running phase (``None`` once the schedule has finished)."""
+        return self._exp.phase
+
+    @property
+    def iterations(self) -> int:
+        return self._exp.iterations
+
+    @property
+    def total_iterations(self) -> int:
+        return self._exp.total_iterations
+
+    def run(
+        self,
+        iterations: int | None = None,
+        *,
+        progress: bool = True,
+        chunk: int = 20_000,
+        time_budget_s: float | None = None,
+    ) -> int:
+        """Run ``iterations`` more iterations (default: to the end of the schedule).
+
+        The GIL is released while Rust runs. Ctrl-C raises ``KeyboardInterrupt`` within one chunk
+        and leaves the experiment usable (call ``run`` again to go on); ``request_stop()`` from
+        another thread and ``time_budget_s`` stop it the same way without an exception.
+        """
+        left = self.total_iterations - self.iterations if iterations is None else iterations
+        deadline = None if time_budget_s is None else time.monotonic() + time_budget_s
+        done = 0
+        with tqdm(total=left, unit="it", unit_scale=True, disable=not progress, desc=f"seed {self.seed}") as bar:
+            while done < left and not self.finished:
+                budget = None if deadline is None else max(0.0, deadline - time.monotonic())
+                ran = self._exp.run(min(chunk, left - done), time_budget_s=budget)
+                done += ran
+                bar.update(ran)
+                if ran == 0 or (deadline is not None and time.monotonic() >= deadline):
+                    break
+                if self.phase:
+                    bar.set_postfix_str(f"phase {self.phase}", refresh=False)
+        return done
+
+    def request_stop(self) -> None:
+        """Make a running ``run`` return after its current chunk (callable from any thread)."""
+        self._exp.request_stop()
+
+    def curves(self) -> pl.DataFrame:
+        phases, metrics = _labels()
+        raw = self._exp.curves()
+        return pl.DataFrame(
+            [
+                _code_column(raw["phase"], phases, "phase"),
+                pl.Series("t", raw["t"]),
+                _code_column(raw["metric"], metrics, "metric"),
+                pl.Series("cumulative", raw["cumulative"]),
+                pl.Series("window", raw["window"]),
+                pl.Series("cum_correct", raw["cum_correct"]),
+                pl.Series("cum_total", raw["cum_total"]),
+            ]
+        )
+
+    def _summary_raw(self) -> dict[str, Any]:
+        data: dict[str, Any] = json.loads(self._exp.summary_json())
+        return data
+
+    def summary(self) -> pl.DataFrame:
+        raw = self._summary_raw()
+        rows: list[dict[str, Any]] = []
+        for ph in raw["phases"]:
+            for m in ph["metrics"]:
+                rows.append(
+                    {
+                        "phase": ph["phase"],
+                        "metric": m["metric"],
+                        "cumulative": m["cumulative"],
+                        "window": m.get("window"),
+                        "correct": m.get("correct"),
+                        "total": m.get("total"),
+                        "complete": ph["complete"],
+                    }
+                )
+        for phase, metric, key in (("A", "basic", "p_basic"), ("B", "coord", "p_coord")):
+            if raw.get(key) is not None:
+                rows.append({"phase": phase, "metric": metric, "cumulative": raw[key], "complete": True})
+        schema = {
+            "phase": pl.String,
+            "metric": pl.String,
+            "cumulative": pl.Float64,
+            "window": pl.Float64,
+            "correct": pl.Int64,
+            "total": pl.Int64,
+            "complete": pl.Boolean,
+        }
+        return pl.DataFrame(rows, schema=schema)
+
+    def events(self) -> pl.DataFrame:
+        rows: list[dict[str, Any]] = []
+        for ph in self._summary_raw()["phases"]:
+            ev = ph["events"]
+            row: dict[str, Any] = {"phase": ph["phase"]}
+            for key, value in ev.items():
+                if isinstance(value, list):
+                    for name, v in zip(LCS_NAMES, value):
+                        row[f"{key}_{name}"] = v
+                else:
+                    row[key] = value
+            rows.append(row)
+        return pl.DataFrame(rows)
+
+    def trajectory(self) -> pl.DataFrame:
+        raw = self._exp.trajectory()
+        behaviour = pl.Series("behaviour", raw["behaviour"]).replace_strict(
+            dict(enumerate(BEHAVIOURS)), default=None, return_dtype=pl.String
+        )
+        events = pl.Series("events", raw["events"])
+        cols: list[pl.Series] = [
+            pl.Series("iteration", raw["iteration"]),
+            pl.Series("robot_x", raw["robot_x"]),
+            pl.Series("robot_y", raw["robot_y"]),
+            pl.Series("object_x", raw["object_x"]),
+            pl.Series("object_y", raw["object_y"]),
+            pl.Series("predator", raw["mode"] == 1),
+            pl.Series("carrying", raw["carrying"]),
+            behaviour,
+        ]
+        cols += [((events & bit) != 0).alias(name) for name, bit in EVENT_BITS.items()]
+        return pl.DataFrame(cols)
+
+    def layout(self) -> dict[str, Any]:
+        """The world layout (arena, start, goal, lair, obstacles) as a dict."""
+        data: dict[str, Any] = json.loads(self._exp.layout_json())
+        return data
+
+    def rules(self, lcs: str) -> pl.DataFrame:
+        """The population of one LCS: ``"l1"``, ``"l2"``, ``"l3"``, ``"c1"`` or ``"c2"``."""
+        return pl.DataFrame(self._exp.rules(lcs))
+
+    def __repr__(self) -> str:
+        return (
+            f"Experiment(seed={self.seed}, phase={self.phase!r}, "
+            f"iterations={self.iterations}/{self.total_iterations})"
+        )
