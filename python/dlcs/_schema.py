@@ -119,5 +119,5 @@ class ExperimentConfig(ConfigMixin):
     lcs: ExperimentLcsConfig = field(default_factory=ExperimentLcsConfig)
     recording: RecordingConfig = field(default_factory=RecordingConfig)
     reward: dict[str, Any] = field(default_factory=lambda: {'kind': 'constant', 'r_minus': -1.0, 'r_plus': 1.0})
-    schedule: dict[str, Any] = field(default_factory=lambda: {'a2_p_blocked': 0.5, 'a3_episode': 25, 'holistic_phases': 5, 'kind': 'staged', 'phase_length': None, 'profile': 'standard'})
+    schedule: dict[str, Any] = field(default_factory=lambda: {'a2_p_blocked': 0.5, 'a3_episode': 25, 'holistic_phases': 5, 'kind': 'staged', 'phase_length': None, 'profile': 'standard', 'test_learning': False})
     world: WorldConfig = field(default_factory=WorldConfig)

@@ -48,10 +48,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     summary = combine(results, "summary")
     events = combine(results, "events")
     tables = {"dlcs": performance_table(summary)}
+    base_curves = None
     if args.baseline:
         random_cfg = dataclasses.replace(cfg, controller="random")
         baseline = run_many(random_cfg, seeds, jobs=jobs, progress=not args.quiet, desc="random baseline")
         base_summary = combine(baseline, "summary")
+        base_curves = combine(baseline, "curves")
         tables["random"] = performance_table(base_summary)
         write_parquet(base_summary, out / "baseline_summary.parquet")
 
@@ -68,8 +70,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     write_text(
         json.dumps({"version": __version__, "seeds": seeds, "seconds": elapsed}, indent=2), out / "run.json"
     )
-    plot_curves(curves, out / "curves.png")
-    plot_curves(curves, out / "curves_window.png", value="window",
+    plot_curves(curves, out / "curves.png", baseline=base_curves)
+    plot_curves(curves, out / "curves_window.png", value="window", baseline=base_curves,
                 title=f"Moving-window performance (last {cfg.recording.window} iterations), mean ± SD")
     first = results[0]
     if first.trajectory.height:

@@ -107,7 +107,7 @@ class Experiment:
                 ran = self._exp.run(min(chunk, left - done), time_budget_s=budget)
                 done += ran
                 bar.update(ran)
-                if ran == 0 or (deadline is not None and time.monotonic() >= deadline):
+                if ran == 0 or self._exp.stopped or (deadline is not None and time.monotonic() >= deadline):
                     break
                 if self.phase:
                     bar.set_postfix_str(f"phase {self.phase}", refresh=False)

@@ -25,6 +25,23 @@ BEHAVIOUR_COLOURS: dict[str, str] = {
     "avoid": "#ff7f0e",
     "escape": "#d62728",
 }
+METRIC_COLOURS: dict[str, str] = {
+    **BEHAVIOUR_COLOURS,
+    "chase_approach": "#17becf",
+    "coord": "#9467bd",
+    "basic": "#8c564b",
+    "flag": "#7f7f7f",
+    "global": "#000000",
+}
+# The default figure: one panel per thesis measure (SPEC B21), as (title, phase, metrics).
+MEASURE_PANELS: list[tuple[str, str, list[str]]] = [
+    ("Chasing & approaching (A1, LCS-1)", "A1", ["chase_approach"]),
+    ("Avoiding (A2, LCS-2)", "A2", ["avoid"]),
+    ("Escaping (A3, LCS-3)", "A3", ["escape"]),
+    ("Basic behaviours pooled (A1-A3)", "A", ["basic"]),
+    ("Coordinators (B1 + B2, LCSC1 + LCSC2)", "B", ["coord"]),
+    ("Test phase C: the fixed system", "C", ["chase", "approach", "avoid", "escape", "coord", "global"]),
+]
 METRIC_LABELS: dict[str, str] = {
     "chase_approach": "chasing & approaching (LCS-1)",
     "chase": "chasing",
@@ -53,12 +70,12 @@ def mean_sd(curves: pl.DataFrame, value: str = "cumulative") -> pl.DataFrame:
     )
 
 
-def _band(ax: Axes, df: pl.DataFrame, label: str, colour: str | None = None) -> None:
+def _band(ax: Axes, df: pl.DataFrame, label: str, colour: str | None = None, alpha: float = 0.18) -> None:
     t = df["t"].to_numpy()
     m = df["mean"].to_numpy()
     s = df["sd"].to_numpy()
     (line,) = ax.plot(t, m, label=label, color=colour, lw=1.6)
-    ax.fill_between(t, m - s, m + s, color=line.get_color(), alpha=0.18, lw=0)
+    ax.fill_between(t, m - s, m + s, color=line.get_color(), alpha=alpha, lw=0)
 
 
 def plot_curves(
@@ -67,15 +84,21 @@ def plot_curves(
     panels: Sequence[tuple[str, str, Sequence[str]]] | None = None,
     value: str = "cumulative",
     title: str | None = None,
+    baseline: pl.DataFrame | None = None,
+    baseline_label: str = "random controller",
 ) -> Path:
-    """Cumulative-performance curves, mean ± 1 SD over runs, one panel per (phase, metrics).
+    """Performance curves, mean ± 1 SD over runs, one panel per (phase, metrics).
 
-    ``panels`` is a list of ``(panel title, phase, metrics)``; by default one panel per learning
-    phase plus the test phase, with whatever metrics the data holds for it.
+    ``panels`` is a list of ``(panel title, phase, metrics)``; by default the thesis's measures
+    (:data:`MEASURE_PANELS`) that the data holds, else one panel per phase. ``baseline`` (curves of
+    another controller, e.g. the random one) is drawn as thin dashed lines of the same colours.
     """
     stats = mean_sd(curves, value)
+    base = mean_sd(baseline, value) if baseline is not None else None
     if panels is None:
-        panels = default_panels(stats)
+        present = set(zip(stats["phase"].to_list(), stats["metric"].to_list()))
+        panels = [(t, ph, [m for m in ms if (ph, m) in present]) for t, ph, ms in MEASURE_PANELS]
+        panels = [p for p in panels if p[2]] or default_panels(stats)
     n = len(panels)
     cols = min(3, n)
     rows = (n + cols - 1) // cols
@@ -85,14 +108,21 @@ def plot_curves(
             sub = stats.filter((pl.col("phase") == phase) & (pl.col("metric") == metric))
             if sub.height == 0:
                 continue
-            colour = BEHAVIOUR_COLOURS.get(metric)
-            _band(ax, sub, METRIC_LABELS.get(metric, metric), colour)
+            colour = METRIC_COLOURS.get(metric)
+            # Many bands on one panel would hide each other: fade them.
+            _band(ax, sub, METRIC_LABELS.get(metric, metric), colour, 0.18 if len(metrics) <= 2 else 0.06)
+            if base is not None:
+                b = base.filter((pl.col("phase") == phase) & (pl.col("metric") == metric))
+                if b.height:
+                    ax.plot(b["t"].to_numpy(), b["mean"].to_numpy(), color=colour, lw=0.9, ls="--", alpha=0.8)
+        if base is not None:
+            ax.plot([], [], color="grey", lw=0.9, ls="--", label=baseline_label)
         ax.set_title(panel_title, fontsize=10)
         ax.set_xlabel("iteration in phase")
         ax.set_ylabel("performance" if value == "cumulative" else "performance (moving window)")
         ax.set_ylim(0.0, 1.02)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="best", framealpha=0.85)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     runs = int(stats["runs"].max() or 0)
@@ -190,8 +220,9 @@ def plot_trajectory(
                 continue
             hit = trajectory.filter(pl.col(col))
             if hit.height:
+                edge = {} if marker == "x" else {"edgecolors": "black", "linewidths": 0.5}
                 ax.scatter(hit["robot_x"], hit["robot_y"], marker=marker, s=70, color=colour,
-                           edgecolors="black", linewidths=0.5, zorder=6, label=label)
+                           zorder=6, label=label, **edge)
         ax.plot(rx[:1], ry[:1], marker="o", ms=8, mfc="white", mec="black", zorder=7, label="robot start")
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=4)
     ax.set_title(title, fontsize=11)

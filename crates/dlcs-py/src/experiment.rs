@@ -20,7 +20,10 @@ use crate::errors::{config_error, controller_error};
 #[pyclass(module = "dlcs._core", name = "Experiment", frozen)]
 pub struct PyExperiment {
     inner: Mutex<Experiment>,
+    /// Set by `request_stop`; consumed by the `run` call that sees it.
     stop: Arc<AtomicBool>,
+    /// Whether the last `run` call returned early because of a stop request or its time budget.
+    stopped: AtomicBool,
 }
 
 impl PyExperiment {
@@ -38,7 +41,11 @@ impl PyExperiment {
     fn new(config_json: &str, seed: u64) -> PyResult<Self> {
         let config = ExperimentConfig::from_json_str(config_json).map_err(controller_error)?;
         let inner = Experiment::new(config, seed).map_err(controller_error)?;
-        Ok(Self { inner: Mutex::new(inner), stop: Arc::new(AtomicBool::new(false)) })
+        Ok(Self {
+            inner: Mutex::new(inner),
+            stop: Arc::new(AtomicBool::new(false)),
+            stopped: AtomicBool::new(false),
+        })
     }
 
     /// Run up to `iterations` iterations (all that remain if None), GIL released. Ctrl-C is
@@ -66,8 +73,10 @@ impl PyExperiment {
         };
         let mut left = iterations.unwrap_or(u64::MAX);
         let mut done = 0;
+        self.stopped.store(false, Ordering::Relaxed);
         while left > 0 {
             if self.stop.swap(false, Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
+                self.stopped.store(true, Ordering::Relaxed);
                 break;
             }
             let n = left.min(chunk);
@@ -85,9 +94,16 @@ impl PyExperiment {
         Ok(done)
     }
 
-    /// Ask a running `run` to return after its current chunk (safe from any thread).
+    /// Ask a running `run` to return after its current chunk (safe from any thread). A request
+    /// made while nothing runs stops the next `run` call before it starts.
     fn request_stop(&self) {
         self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// True if the last `run` returned early because of `request_stop` or its time budget.
+    #[getter]
+    fn stopped(&self) -> bool {
+        self.stopped.load(Ordering::Relaxed)
     }
 
     #[getter]
