@@ -1,0 +1,709 @@
+"""Tables, figures and the HTML report of the thesis's experiments (SPEC (c), B21).
+
+:func:`run_experiment` makes one experiment's tables (CSV + parquet, and a text rendering) and
+figures (PNG) from the cached runs of a :class:`dlcs.experiments.Study`; :func:`build_report`
+makes all of them and writes ``<out>/report.html``: first a summary of which enhancements helped
+(Welch tests on final values, effect sizes), then every table and figure under its thesis number.
+The HTML has no external resources besides the PNGs in ``<out>/figures/``.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import polars as pl  # noqa: E402
+
+from . import __version__  # noqa: E402
+from .analysis import (  # noqa: E402
+    ALL_CURVES,
+    BASIC,
+    COORD,
+    CRITERION_CURVES,
+    CURVES,
+    GLOBAL,
+    TABLE_CURVES,
+    Comparison,
+    Curve,
+    compare,
+    criterion_per_run,
+    curve_regression,
+    final_values,
+    mean_sd,
+    per_run_slopes,
+    regression_table,
+)
+from .experiments import (  # noqa: E402
+    CONFIGS,
+    EXPERIMENTS,
+    LCS_NAMES,
+    ExperimentDef,
+    Figure,
+    RunSet,
+    Selection,
+    Stage,
+    Study,
+    Table,
+    experiment_requests,
+    item_slug,
+)
+from .io import write_parquet, write_text  # noqa: E402
+from .plots import mean_sd as curve_mean_sd, plot_curves, plot_trajectory  # noqa: E402
+
+# The learning phase of each LCS (SPEC B19): where its GA calls and its learning iterations are.
+LEARNING_PHASE = {"l1": "A1", "l2": "A2", "l3": "A3", "c1": "B1", "c2": "B2"}
+DPI = 110
+
+
+# ---------------------------------------------------------------------------------------------
+# Output of one experiment
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass
+class TableOut:
+    spec: Table
+    data: pl.DataFrame  # tidy numbers (CSV / parquet)
+    display: pl.DataFrame  # formatted strings (text and HTML)
+    note: str = ""
+
+
+@dataclass
+class FigureOut:
+    spec: Figure
+    path: Path
+    note: str = ""
+
+
+@dataclass
+class ExperimentOut:
+    spec: ExperimentDef
+    tables: list[TableOut] = field(default_factory=list)
+    figures: list[FigureOut] = field(default_factory=list)
+    labels: dict[str, str] = field(default_factory=dict)  # config name -> "CV* (= CB)"
+
+
+def _pm(mean: float, sd: float, digits: int = 3) -> str:
+    if math.isnan(mean):
+        return "-"
+    return f"{mean:.{digits}f} ± {sd:.{digits}f}" if not math.isnan(sd) else f"{mean:.{digits}f}"
+
+
+def _num(x: float, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    if isinstance(x, float) and math.isinf(x):
+        return "inf"
+    return f"{x:.{digits}f}"
+
+
+def _p(p: float) -> str:
+    if p is None or math.isnan(p):
+        return "-"
+    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+
+
+def _diff_ci(c: Comparison) -> str:
+    if math.isnan(c.ci_low):
+        return f"{c.diff:+.3f}"
+    return f"{c.diff:+.3f} [{c.ci_low:+.3f}, {c.ci_high:+.3f}]"
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+# ---------------------------------------------------------------------------------------------
+
+
+def table_performance(spec: Table, sets: dict[str, RunSet], measures: Sequence[Curve] = TABLE_CURVES) -> TableOut:
+    """Mean ± SD of the final values and B21-R slope per config; Welch test of each later
+    config against the first."""
+    ref = spec.configs[0]
+    rows, disp = [], []
+    for c in measures:
+        drow: dict[str, Any] = {"measure": c.label}
+        before = final_values(sets[ref].summary, c)
+        for name in spec.configs:
+            rs = sets[name]
+            vals = final_values(rs.summary, c)
+            m, s = mean_sd(vals)
+            reg = curve_regression(rs.curves, c)
+            cmp_ = compare(before, vals) if name != ref else None
+            rows.append({
+                "measure": c.key, "config": name, "resolved": rs.resolved, "mean": m, "sd": s,
+                "runs": int(vals.size), "a": reg.a, "b_per_1000": reg.b, "r2": reg.r2,
+                "diff_vs_ref": cmp_.diff if cmp_ else None, "ci_low": cmp_.ci_low if cmp_ else None,
+                "ci_high": cmp_.ci_high if cmp_ else None, "p": cmp_.p if cmp_ else None,
+                "cohen_d": cmp_.d if cmp_ else None,
+            })
+            label = sets[name].label
+            drow[label] = _pm(m, s)
+            drow[f"b {name}"] = _num(reg.b, 4)
+            if cmp_ is not None:
+                drow[f"Δ {name}−{ref} [95% CI]"] = _diff_ci(cmp_)
+                drow[f"p {name}"] = _p(cmp_.p)
+        disp.append(drow)
+    note = (f"Final cumulative value at the end of the phase, mean ± SD over {sets[ref].summary['seed'].n_unique()} "
+            f"runs; b = B21-R slope per 1000 iterations; Δ and p: Welch's t-test against {ref}.")
+    return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp), note)
+
+
+def table_basic_coord(spec: Table, sets: dict[str, RunSet]) -> TableOut:
+    rows, disp = [], []
+    for name in spec.configs:
+        rs = sets[name]
+        drow: dict[str, Any] = {"config": rs.label}
+        for c in (BASIC, COORD):
+            m, s = mean_sd(final_values(rs.summary, c))
+            reg = curve_regression(rs.curves, c)
+            rows.append({"config": name, "resolved": rs.resolved, "measure": c.key, "mean": m, "sd": s,
+                         "a": reg.a, "b_per_1000": reg.b, "r2": reg.r2, "f": reg.f, "p": reg.p, "n": reg.n})
+            drow[c.label] = _pm(m, s)
+            drow[f"{c.key}: a"] = _num(reg.a)
+            drow[f"{c.key}: b/1000"] = _num(reg.b, 4)
+            drow[f"{c.key}: R²"] = _num(reg.r2)
+        disp.append(drow)
+    return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp),
+                    "Final value mean ± SD; a, b: B21-R OLS over the pooled sample points of all runs.")
+
+
+def table_regression(spec: Table, sets: dict[str, RunSet]) -> TableOut:
+    rs = sets[spec.configs[0]]
+    data = regression_table(rs.curves, ALL_CURVES)
+    disp = data.select(
+        pl.col("measure"),
+        *(pl.col(c).map_elements(lambda x, d=d: _num(x, d), return_dtype=pl.String).alias(lbl)
+          for c, d, lbl in (("a", 3, "a"), ("b", 4, "b per 1000"), ("r2", 3, "R²"), ("f", 1, "F(1, n−2)"))),
+        pl.col("p").map_elements(_p, return_dtype=pl.String).alias("p"),
+        pl.col("n"),
+    )
+    return TableOut(spec, data.with_columns(pl.lit(rs.resolved).alias("config")), disp,
+                    f"OLS P(t) = a + b·t over the pooled sample points of {rs.summary['seed'].n_unique()} runs.")
+
+
+def table_slope_tests(spec: Table, sets: dict[str, RunSet]) -> TableOut:
+    rows, disp = [], []
+    for before, after in zip(spec.configs, spec.configs[1:]):
+        for c in ALL_CURVES:
+            cmp_ = compare(per_run_slopes(sets[before].curves, c), per_run_slopes(sets[after].curves, c))
+            rows.append({"before": before, "after": after, "measure": c.key, **cmp_.__dict__})
+            disp.append({
+                "stage": f"{sets[before].label} → {sets[after].label}", "measure": c.label,
+                "slope before": _pm(cmp_.mean_before, cmp_.sd_before, 4),
+                "slope after": _pm(cmp_.mean_after, cmp_.sd_after, 4),
+                "Δ slope [95% CI]": _diff_ci(cmp_), "p": _p(cmp_.p), "d": _num(cmp_.d, 2),
+            })
+    return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp),
+                    "Per-run B21-R slopes (per 1000 iterations), Welch's t-test between consecutive stages.")
+
+
+def table_events(spec: Table, sets: dict[str, RunSet]) -> TableOut:
+    rows, disp = [], []
+    for name in spec.configs:
+        ev = sets[name].events
+        drow: dict[str, Any] = {"config": sets[name].label}
+        for lcs in LCS_NAMES:
+            per_run = ev.group_by("seed").agg(pl.col(f"cover_events_{lcs}").sum(), pl.col(f"fallbacks_{lcs}").sum())
+            cm, cs = mean_sd(per_run[f"cover_events_{lcs}"].to_numpy())
+            fm, fs = mean_sd(per_run[f"fallbacks_{lcs}"].to_numpy())
+            rows.append({"config": name, "lcs": lcs, "cover_mean": cm, "cover_sd": cs,
+                         "fallback_mean": fm, "fallback_sd": fs})
+            drow[f"{lcs.upper()} covering"] = _pm(cm, cs, 0)
+            drow[f"{lcs.upper()} fallbacks"] = _pm(fm, fs, 0)
+        disp.append(drow)
+    return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp),
+                    "Covering events and SCS fallbacks (no classifier matched) per run, summed over all phases.")
+
+
+def table_ga(spec: Table, sets: dict[str, RunSet], phase_length: int) -> TableOut:
+    rows, disp = [], []
+    for name in spec.configs:
+        ev = sets[name].events
+        for lcs in LCS_NAMES:
+            calls = ev.filter(pl.col("phase") == LEARNING_PHASE[lcs]).sort("seed")[f"ga_calls_{lcs}"].to_numpy()
+            calls = calls.astype(float)
+            interval = np.where(calls > 0, phase_length / np.maximum(calls, 1), np.nan)
+            cm, cs = mean_sd(calls)
+            im, isd = mean_sd(interval[~np.isnan(interval)]) if np.any(~np.isnan(interval)) else (math.nan, math.nan)
+            rows.append({"config": name, "lcs": lcs, "phase": LEARNING_PHASE[lcs], "ga_calls_mean": cm,
+                         "ga_calls_sd": cs, "interval_mean": im, "interval_sd": isd})
+            disp.append({"config": sets[name].label, "LCS": lcs.upper(), "learning phase": LEARNING_PHASE[lcs],
+                         "GA calls": _pm(cm, cs, 1), "mean interval (iterations)": _pm(im, isd, 1)})
+    return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp),
+                    "GA calls of each LCS in its learning phase per run; mean interval = phase length / calls "
+                    "per run (mean ± SD over runs).")
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------------------------
+
+CONFIG_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
+
+
+def _save(fig: Any, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def _compare_axes(ax: Any, sets: Sequence[RunSet], curve: Curve) -> None:
+    for i, rs in enumerate(sets):
+        pts = rs.curves.filter((pl.col("phase") == curve.phase) & (pl.col("metric") == curve.metric))
+        if pts.height == 0:
+            continue
+        st = curve_mean_sd(pts).sort("t")
+        t, m, s = st["t"].to_numpy(), st["mean"].to_numpy(), st["sd"].to_numpy()
+        colour = CONFIG_COLOURS[i % len(CONFIG_COLOURS)]
+        ax.plot(t, m, color=colour, lw=1.7, label=rs.label)
+        ax.fill_between(t, m - s, m + s, color=colour, alpha=0.14, lw=0)
+    ax.set_title(curve.label, fontsize=10)
+    ax.set_xlabel("iteration in phase")
+    ax.set_ylabel("cumulative performance")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+
+
+def plot_compare(sets: Sequence[RunSet], curves: Sequence[Curve], path: Path, title: str) -> Path:
+    """One panel per measure, one mean ± SD band per configuration."""
+    n = len(curves)
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols if n > 1 else 6.4, 3.8 * rows), squeeze=False)
+    for ax, c in zip(axes.flat, curves):
+        _compare_axes(ax, sets, c)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_global_bars(sets: Sequence[RunSet], path: Path, title: str, curve: Curve = GLOBAL) -> Path:
+    fig, ax = plt.subplots(figsize=(max(4.0, 1.2 * len(sets) + 1.5), 3.8))
+    means, sds = zip(*(mean_sd(final_values(rs.summary, curve)) for rs in sets))
+    x = np.arange(len(sets))
+    colours = [CONFIG_COLOURS[i % len(CONFIG_COLOURS)] for i in range(len(sets))]
+    ax.bar(x, means, yerr=np.nan_to_num(sds), capsize=5, color=colours, alpha=0.85, edgecolor="black", lw=0.6)
+    for xi, m, s in zip(x, means, sds):
+        ax.annotate(f"{m:.3f}", (xi, m + (0 if math.isnan(s) else s)), ha="center", va="bottom", fontsize=8,
+                    xytext=(0, 2), textcoords="offset points")
+    ax.set_xticks(x, [rs.label for rs in sets], fontsize=8)
+    ax.set_ylabel(f"final {curve.label}")
+    top = max(m + (0 if math.isnan(s) else s) for m, s in zip(means, sds))
+    ax.set_ylim(0, max(0.1, min(1.05, top * 1.25)))
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def criterion_thresholds(s0: RunSet) -> dict[str, float]:
+    """θ_β = the mean final performance of the standard system S0 for each behaviour (B21)."""
+    return {c.key: float(np.mean(final_values(s0.summary, c))) for c in CRITERION_CURVES}
+
+
+def criterion_means(rs: RunSet, thetas: dict[str, float], phase_length: int) -> dict[str, tuple[float, float]]:
+    return {c.key: mean_sd(criterion_per_run(rs.curves, c, thetas[c.key], phase_length)) for c in CRITERION_CURVES}
+
+
+def plot_criterion(sets: Sequence[RunSet], s0: RunSet, phase_length: int, path: Path, title: str) -> Path:
+    """Stacked bars of mean I_θ per behaviour, one bar per configuration (before, after)."""
+    thetas = criterion_thresholds(s0)
+    fig, ax = plt.subplots(figsize=(5.6, 4.2))
+    colours = {"escape": "#d62728", "avoid": "#ff7f0e", "chase_approach": "#1f77b4", "coord": "#7f7f7f"}
+    bottoms = np.zeros(len(sets))
+    x = np.arange(len(sets))
+    per_set = [criterion_means(rs, thetas, phase_length) for rs in sets]
+    for c in CRITERION_CURVES:
+        heights = np.array([m[c.key][0] for m in per_set])
+        ax.bar(x, heights, bottom=bottoms, color=colours[c.key], edgecolor="black", lw=0.5, width=0.55,
+               label=f"{c.label}, θ = {thetas[c.key]:.3f}")
+        for xi, b, h in zip(x, bottoms, heights):
+            if h > 0.04 * phase_length * len(CRITERION_CURVES):
+                ax.annotate(f"{h:.0f}", (xi, b + h / 2), ha="center", va="center", fontsize=8, color="white")
+        bottoms += heights
+    for xi, total in zip(x, bottoms):
+        ax.annotate(f"{total:.0f}", (xi, total), ha="center", va="bottom", fontsize=9, xytext=(0, 2),
+                    textcoords="offset points")
+    ax.axhline(phase_length * len(CRITERION_CURVES), color="black", ls=":", lw=1,
+               label=f"never reached ({len(CRITERION_CURVES)} × {phase_length})")
+    ax.set_xticks(x, [rs.label for rs in sets])
+    ax.set_ylabel("cumulative iterations to criterion I_θ")
+    ax.set_ylim(0, phase_length * len(CRITERION_CURVES) * 1.35)
+    ax.legend(fontsize=7, loc="upper center", ncol=2)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_ga_calls_per_phase(rs: RunSet, lcs: str, seed: int, path: Path, title: str) -> Path:
+    """Fallback for Appendix B when the core exposes no per-iteration steady-state trace: the GA
+    calls of one LCS per phase, run ``seed`` next to the mean ± SD over runs."""
+    ev = rs.events
+    phases = ["A1", "A2", "A3", "B1", "B2", "C"]
+    col = f"ga_calls_{lcs}"
+    stats_ = ev.group_by("phase").agg(pl.col(col).mean().alias("m"), pl.col(col).std().fill_null(0).alias("s"))
+    one = ev.filter(pl.col("seed") == seed)
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    x = np.arange(len(phases))
+    m = [stats_.filter(pl.col("phase") == p)["m"].sum() for p in phases]
+    s = [stats_.filter(pl.col("phase") == p)["s"].sum() for p in phases]
+    v = [one.filter(pl.col("phase") == p)[col].sum() for p in phases]
+    ax.bar(x - 0.2, m, 0.4, yerr=s, capsize=4, color="#1f77b4", label=f"mean ± SD over {ev['seed'].n_unique()} runs")
+    ax.bar(x + 0.2, v, 0.4, color="#ff7f0e", label=f"run {seed}")
+    ax.set_xticks(x, phases)
+    ax.set_ylabel("GA calls")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_steady_state(trace: pl.DataFrame, ga: np.ndarray, thresholds: tuple[float, float], path: Path,
+                      title: str) -> Path:
+    """δ_S and δ_B with their thresholds ε_S, ε_B and a marker at each GA call (B14, App. B)."""
+    fig, ax = plt.subplots(figsize=(8.0, 3.8))
+    t = trace["t"].to_numpy()
+    ax.plot(t, trace["delta_s"].to_numpy(), color="#1f77b4", lw=1.0, label="δ_S (strength)")
+    ax.plot(t, trace["delta_b"].to_numpy(), color="#ff7f0e", lw=1.0, label="δ_B (bid)")
+    ax.axhline(thresholds[0], color="#1f77b4", ls="--", lw=0.9, label=f"ε_S = {thresholds[0]}")
+    ax.axhline(thresholds[1], color="#ff7f0e", ls="--", lw=0.9, label=f"ε_B = {thresholds[1]}")
+    for g in ga:
+        ax.axvline(g, color="#2ca02c", lw=0.6, alpha=0.6)
+    ax.plot([], [], color="#2ca02c", lw=1, label=f"GA call ({len(ga)})")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.set_xlabel("learning iteration")
+    ax.set_ylabel("relative change")
+    ax.legend(fontsize=7, ncol=3, loc="upper right")
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_ga_intervals(ga: np.ndarray, path: Path, title: str) -> Path:
+    fig, ax = plt.subplots(figsize=(7.0, 3.4))
+    intervals = np.diff(np.concatenate([[0], np.sort(ga)]))
+    ax.bar(np.arange(1, len(intervals) + 1), intervals, color="#2ca02c", edgecolor="black", lw=0.4)
+    if len(intervals):
+        ax.axhline(float(np.mean(intervals)), color="black", ls="--", lw=1,
+                   label=f"mean {np.mean(intervals):.1f} ± {np.std(intervals, ddof=1) if len(intervals) > 1 else 0:.1f}")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("GA call")
+    ax.set_ylabel("iterations since the previous call")
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _steady_state_data(rs: RunSet, lcs: str, seed: int) -> tuple[pl.DataFrame, np.ndarray] | None:
+    """Per-iteration steady-state trace and GA call iterations of one LCS, if the core exposes them."""
+    from .experiment import Experiment
+
+    exp = Experiment(rs.config, seed=seed)
+    if not (hasattr(exp, "steady_state_trace") and hasattr(exp, "ga_trace")):
+        return None
+    exp.run(progress=False)
+    trace = exp.steady_state_trace(lcs)
+    ga = exp.ga_trace(lcs)
+    return trace, np.asarray(ga)
+
+
+# ---------------------------------------------------------------------------------------------
+# One experiment
+# ---------------------------------------------------------------------------------------------
+
+
+class Renderer:
+    """Makes tables and figures of experiments from a study's cached runs."""
+
+    def __init__(self, study: Study, out: str | Path) -> None:
+        self.study = study
+        self.out = Path(out)
+        self._sets: dict[tuple[str, tuple[int, ...]], RunSet] = {}
+        self._layout: dict[str, Any] | None = None
+
+    def runs(self, name: str, seeds: Sequence[int] | None = None) -> RunSet:
+        key = (name, tuple(self.study.seeds if seeds is None else seeds))
+        if key not in self._sets:
+            self._sets[key] = self.study.runs(name, key[1])
+        return self._sets[key]
+
+    def layout(self) -> dict[str, Any]:
+        if self._layout is None:
+            from .experiment import Experiment
+
+            self._layout = Experiment(self.study.base, seed=0).layout()
+        return self._layout
+
+    def table(self, spec: Table) -> TableOut:
+        sets = {c: self.runs(c) for c in spec.configs}
+        if spec.kind == "performance":
+            out = table_performance(spec, sets)
+        elif spec.kind == "basic_coord":
+            out = table_basic_coord(spec, sets)
+        elif spec.kind == "regression":
+            out = table_regression(spec, sets)
+        elif spec.kind == "slope_tests":
+            out = table_slope_tests(spec, sets)
+        elif spec.kind == "events":
+            out = table_events(spec, sets)
+        elif spec.kind == "ga":
+            out = table_ga(spec, sets, self.study.phase_length)
+        else:
+            raise ValueError(f"{spec.id}: unknown table kind {spec.kind!r}")
+        slug = item_slug(spec.id)
+        write_parquet(out.data, self.out / "tables" / f"{slug}.parquet")
+        write_text(out.data.write_csv(), self.out / "tables" / f"{slug}.csv")
+        return out
+
+    def figure(self, spec: Figure) -> FigureOut:
+        path = self.out / "figures" / f"{item_slug(spec.id)}.png"
+        title = f"{spec.id}: {spec.title}"
+        note = ""
+        k = spec.kind
+        if k == "curves":
+            rs = self.runs(spec.configs[0])
+            panels = [(c.label, c.phase, [c.metric]) for c in TABLE_CURVES]
+            plot_curves(rs.curves, path, panels=panels,
+                        title=f"{spec.id}: cumulative performance of {rs.label}, mean ± SD over {len(rs.seeds)} runs")
+        elif k == "basic_coord":
+            rs = self.runs(spec.configs[0])
+            plot_curves(rs.curves, path, panels=[(c.label, c.phase, [c.metric]) for c in (BASIC, COORD)],
+                        title=f"{spec.id}: P_basic and P_coord of {rs.label}, mean ± SD over {len(rs.seeds)} runs")
+        elif k == "compare":
+            plot_compare([self.runs(c) for c in spec.configs], [CURVES[spec.measure]], path, title)
+        elif k == "before_after":
+            plot_compare([self.runs(c) for c in spec.configs], ALL_CURVES, path, title)
+        elif k == "global_bars":
+            plot_global_bars([self.runs(c) for c in spec.configs], path, title)
+        elif k == "criterion":
+            plot_criterion([self.runs(c) for c in spec.configs], self.runs("S0"), self.study.phase_length,
+                           path, title)
+        elif k == "trajectory":
+            assert spec.seed is not None
+            rs = self.runs(spec.configs[0], [spec.seed])
+            plot_trajectory(rs.trajectory, self.layout(), path,
+                            title=f"{spec.id}: {rs.label}, first {rs.trajectory.height} phase-C iterations "
+                                  f"(scenario {spec.seed})")
+        elif k in ("steady_state", "ga_intervals"):
+            assert spec.seed is not None
+            rs = self.runs(spec.configs[0])
+            data = _steady_state_data(rs, spec.lcs, spec.seed)
+            if data is None:
+                plot_ga_calls_per_phase(rs, spec.lcs, spec.seed, path, f"{title}: GA calls per phase")
+                note = ("The core does not expose per-iteration steady-state traces or GA call times yet "
+                        "(docs/requests.md); shown instead: GA calls of this LCS per phase.")
+            elif k == "steady_state":
+                trace, ga = data
+                trig = rs.config.lcs.__dict__[spec.lcs].ga.trigger
+                plot_steady_state(trace, ga, (trig.get("eps_strength", 0.01), trig.get("eps_bid", 0.05)), path, title)
+            else:
+                plot_ga_intervals(data[1], path, title)
+        else:
+            raise ValueError(f"{spec.id}: unknown figure kind {k!r}")
+        return FigureOut(spec, path, note)
+
+    def experiment(self, exp: ExperimentDef) -> ExperimentOut:
+        self.study.prefetch(experiment_requests(exp, self.study))
+        out = ExperimentOut(exp)
+        for name in exp.configs():
+            out.labels[name] = self.runs(name).label
+        out.tables = [self.table(t) for t in exp.tables]
+        out.figures = [self.figure(f) for f in exp.figures]
+        return out
+
+
+def run_experiment(name: str, study: Study, out: str | Path | None = None) -> ExperimentOut:
+    """Run (or read) one experiment's configurations and write its tables and figures."""
+    if name not in EXPERIMENTS:
+        raise KeyError(f"unknown experiment {name!r}: expected one of {', '.join(EXPERIMENTS)}")
+    return Renderer(study, out if out is not None else study.out).experiment(EXPERIMENTS[name])
+
+
+def format_text(result: ExperimentOut) -> str:
+    """The experiment's tables as plain text (for the terminal)."""
+    lines = [f"{result.spec.name}: {result.spec.title}"]
+    for t in result.tables:
+        lines += ["", f"{t.spec.id}: {t.spec.title}"]
+        with pl.Config(tbl_rows=200, tbl_cols=40, tbl_width_chars=250, fmt_str_lengths=60,
+                       tbl_hide_dataframe_shape=True, tbl_hide_column_data_types=True):
+            lines.append(str(t.display))
+        if t.note:
+            lines.append(t.note)
+    if result.figures:
+        lines += ["", "figures: " + ", ".join(str(f.path) for f in result.figures)]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------
+# Summary of the enhancements and the HTML report
+# ---------------------------------------------------------------------------------------------
+
+
+def enhancement_pairs(registry: dict[str, Any] = CONFIGS) -> list[tuple[str, str, str]]:
+    """``(before, after, what was added)`` for every single-enhancement step, then S0 -> FULL."""
+    pairs = []
+    for name, spec in registry.items():
+        if isinstance(spec, Stage) and spec.parent is not None:
+            pairs.append((spec.parent, name, spec.enhancement))
+    pairs.append(("S0", "FULL", "all enhancements"))
+    return pairs
+
+
+@dataclass
+class Effect:
+    before: str
+    after: str
+    what: str
+    comparisons: dict[str, Comparison]
+
+    @property
+    def global_(self) -> Comparison:
+        return self.comparisons["global"]
+
+
+def enhancement_effects(renderer: Renderer) -> list[Effect]:
+    effects = []
+    for before, after, what in enhancement_pairs(renderer.study.registry):
+        b, a = renderer.runs(before), renderer.runs(after)
+        comps = {c.key: compare(final_values(b.summary, c), final_values(a.summary, c)) for c in ALL_CURVES}
+        effects.append(Effect(b.label, a.label, what, comps))
+    return effects
+
+
+CSS = """
+body { font-family: system-ui, sans-serif; max-width: 1250px; margin: 1.5em auto; padding: 0 1em; color: #222; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 2px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
+h3 { margin-top: 1.6em; } table { border-collapse: collapse; margin: .6em 0; font-size: .85em; }
+th, td { border: 1px solid #ccc; padding: .25em .55em; text-align: right; } th { background: #f2f2f2; }
+td:first-child, th:first-child { text-align: left; } .note { color: #555; font-size: .85em; }
+.helped { background: #d8f0d8; } .hurt { background: #f6d6d6; } .none { background: #f4f4f4; }
+figure { display: inline-block; margin: .5em; vertical-align: top; } figcaption { font-size: .85em; color: #444; }
+img { max-width: 100%; border: 1px solid #ddd; } .grid img { max-width: 380px; }
+nav a { margin-right: .7em; } code { background: #f4f4f4; padding: 0 .2em; }
+"""
+
+
+def _html_table(df: pl.DataFrame, classes: Sequence[str] | None = None) -> str:
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in df.columns)
+    body = []
+    for i, row in enumerate(df.iter_rows()):
+        cls = f' class="{classes[i]}"' if classes else ""
+        body.append(f"<tr{cls}>" + "".join(f"<td>{html.escape(str(v))}</td>" for v in row) + "</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def summary_html(effects: Sequence[Effect], runs: int) -> str:
+    rows, classes = [], []
+    for e in effects:
+        g = e.global_
+        verdict = g.verdict()
+        others = []
+        for c in ALL_CURVES:
+            if c.key == "global":
+                continue
+            v = e.comparisons[c.key].verdict()
+            if v != "no significant effect":
+                others.append(f"{c.key} {'↑' if v == 'helped' else '↓'} (p {_p(e.comparisons[c.key].p)})")
+        rows.append({
+            "step": f"{e.before} → {e.after}", "enhancement": e.what,
+            "P_global before": _pm(g.mean_before, g.sd_before), "P_global after": _pm(g.mean_after, g.sd_after),
+            "Δ [95% CI]": _diff_ci(g), "Cohen's d": _num(g.d, 2), "p (Welch)": _p(g.p), "verdict": verdict,
+            "other measures changed (p < 0.05)": "; ".join(others) or "none",
+        })
+        classes.append({"helped": "helped", "hurt": "hurt"}.get(verdict, "none"))
+    helped = [e for e in effects if e.global_.verdict() == "helped"]
+    hurt = [e for e in effects if e.global_.verdict() == "hurt"]
+    flat = [e for e in effects if e.global_.verdict() == "no significant effect"]
+
+    def names(es: Sequence[Effect]) -> str:
+        return ", ".join(f"{e.after} ({e.what}, Δ {e.global_.diff:+.3f}, p {_p(e.global_.p)})" for e in es) or "none"
+
+    text = (
+        f"<p>Effect of each enhancement on the final global performance of the test phase C (P_global), "
+        f"{runs} runs per configuration, Welch's two-sample t-test against the configuration it extends, "
+        f"α = 0.05. These are the results of this reproduction, whatever they are.</p>"
+        f"<ul><li><b>Helped</b>: {html.escape(names(helped))}</li>"
+        f"<li><b>Hurt</b>: {html.escape(names(hurt))}</li>"
+        f"<li><b>No significant effect</b>: {html.escape(names(flat))}</li></ul>"
+    )
+    return text + _html_table(pl.DataFrame(rows), classes)
+
+
+def build_report(study: Study, out: str | Path | None = None, names: Sequence[str] | None = None) -> Path:
+    """Run (or read) every experiment and write ``<out>/report.html`` with figures in ``figures/``."""
+    out = Path(out if out is not None else study.out)
+    t0 = time.perf_counter()
+    renderer = Renderer(study, out)
+    chosen = [EXPERIMENTS[n] for n in (names or EXPERIMENTS)]
+    requests = [r for e in chosen for r in experiment_requests(e, study)]
+    study.prefetch(requests)  # every run at once, in parallel, selections in order of depth
+    results = [renderer.experiment(e) for e in chosen]
+    effects = enhancement_effects(renderer)
+    registry = study.registry
+    selections = {n: renderer.runs(n).resolved for n, s in registry.items() if isinstance(s, Selection)}
+    seconds = time.perf_counter() - t0
+
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        "<title>dlcs: reproduction of the thesis's experiments</title>",
+        f"<style>{CSS}</style></head><body>",
+        "<h1>Enhanced DLCS: reproduction of the experiments of chapters 5-7 and appendices A-C</h1>",
+        f"<p class='note'>dlcs {html.escape(__version__)}; {len(study.seeds)} runs per configuration "
+        f"(seeds {study.seeds[0]}..{study.seeds[-1]}), {study.phase_length} iterations per phase; "
+        f"selections: {html.escape(', '.join(f'{k} = {v}' for k, v in selections.items()))}; "
+        f"{study.executed} runs computed for this report, the rest read from the cache; {seconds:.0f} s.</p>",
+        "<nav>" + "".join(f"<a href='#{item_slug(r.spec.name)}'>{html.escape(r.spec.name)}</a>" for r in results)
+        + "</nav>",
+        "<h2 id='summary'>Summary: which enhancements helped</h2>",
+        summary_html(effects, len(study.seeds)),
+        "<h3>Configurations</h3>",
+        _html_table(pl.DataFrame([
+            {"name": n, "definition": s.title,
+             "resolved": selections.get(n, n)} for n, s in registry.items()
+        ])),
+    ]
+    for r in results:
+        parts.append(f"<h2 id='{item_slug(r.spec.name)}'>{html.escape(r.spec.name)}: {html.escape(r.spec.title)}</h2>")
+        for t in r.tables:
+            parts.append(f"<h3 id='{item_slug(t.spec.id)}'>{html.escape(t.spec.id)}: {html.escape(t.spec.title)}</h3>")
+            parts.append(_html_table(t.display))
+            if t.note:
+                parts.append(f"<p class='note'>{html.escape(t.note)}</p>")
+        grid = len(r.figures) > 6
+        parts.append(f"<div class='{'grid' if grid else ''}'>")
+        for f in r.figures:
+            rel = f.path.relative_to(out).as_posix() if f.path.is_relative_to(out) else f.path.as_posix()
+            note = f"<br><span class='note'>{html.escape(f.note)}</span>" if f.note else ""
+            parts.append(
+                f"<figure id='{item_slug(f.spec.id)}'><a href='{html.escape(rel)}'><img src='{html.escape(rel)}' "
+                f"alt='{html.escape(f.spec.id)}'></a><figcaption><b>{html.escape(f.spec.id)}</b>: "
+                f"{html.escape(f.spec.title)}{note}</figcaption></figure>"
+            )
+        parts.append("</div>")
+    parts.append("</body></html>")
+    return write_text("\n".join(parts), out / "report.html")
+
+
+__all__ = [
+    "ExperimentOut",
+    "Renderer",
+    "build_report",
+    "enhancement_effects",
+    "format_text",
+    "run_experiment",
+]
