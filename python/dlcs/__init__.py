@@ -6,21 +6,28 @@ returns results as polars DataFrames.
 - :class:`ClassifierSystem`: the generic classifier system on any binary-message task.
 - :class:`Experiment`: one run of the five-LCS robot controller through its training schedule.
 - :class:`ExperimentConfig`, :class:`LcsConfig`, :class:`WorldConfig`: configs (dataclasses, TOML).
-- :func:`run_many`: many seeds in parallel worker processes.
+- :func:`run_many`, :func:`sweep`: many seeds and configs, in worker processes or on Dask.
 """
 
 from ._core import CheckpointError, ConfigError, DlcsError, __version__
 from .classifier import ClassifierSystem, multiplexer
 from .config import ExperimentConfig, LcsConfig, WorldConfig
+from .experiment import Experiment
+from .runners import RunResult, run_many
+from .sweep import sweep
 
 __all__ = [
     "CheckpointError",
     "ClassifierSystem",
     "ConfigError",
     "DlcsError",
+    "Experiment",
     "ExperimentConfig",
     "LcsConfig",
+    "RunResult",
     "WorldConfig",
     "__version__",
     "multiplexer",
+    "run_many",
+    "sweep",
 ]

@@ -1,8 +1,19 @@
 """Run many experiments: in worker processes on this machine (the default) or on a Dask cluster.
 
-The unit of work is one run: a config (JSON text, the same schema the Rust core reads) and a seed.
-:func:`run_one` is a pure top-level function, so it pickles to a process pool or a Dask worker; it
-returns a :class:`RunResult` of small polars DataFrames.
+The unit of work is a :class:`Task`: a config (JSON text, the schema the Rust core reads), a seed
+and a name. :func:`run_task` is a pure top-level function, so it pickles to a process pool or a
+Dask worker, and returns a :class:`RunResult` of small polars DataFrames. Results do not depend on
+the backend: a run is a function of its config and seed only.
+
+Backends:
+
+- ``"local"``: a ``ProcessPoolExecutor`` of ``jobs`` spawned processes (``jobs=1`` runs in this
+  process).
+- ``"dask"``: ``dask.distributed`` (``pip install 'dlcs[dask]'``), one task per run. ``address``
+  is a scheduler address (``"tcp://host:8786"``), a ``distributed.Client``, or a cluster object
+  (``LocalCluster``, ``dask_jobqueue.SLURMCluster``); ``None`` starts a ``LocalCluster`` on
+  127.0.0.1 with ``jobs`` single-threaded worker processes. Dask runs tasks in worker threads,
+  where Ctrl-C does not reach: give ``time_budget_s`` to bound each run.
 """
 
 from __future__ import annotations
@@ -11,12 +22,24 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Iterator, Sequence
 
 import polars as pl
 from tqdm.auto import tqdm
 
 from .config import ExperimentConfig
+
+BACKENDS = ("local", "dask")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run: which config, which seed, under which name its results are filed."""
+
+    name: str
+    config_json: str
+    seed: int
+    time_budget_s: float | None = None
 
 
 @dataclass
@@ -28,53 +51,119 @@ class RunResult:
     summary: pl.DataFrame
     events: pl.DataFrame
     trajectory: pl.DataFrame
+    name: str = ""
+    iterations: int = 0
+    finished: bool = True
 
 
-def run_one(config_json: str, seed: int, time_budget_s: float | None = None) -> RunResult:
+def run_task(task: Task) -> RunResult:
     """Train and test one DLCS from start to end of its schedule (in this process)."""
     from .experiment import Experiment
 
-    exp = Experiment(ExperimentConfig.from_json(config_json), seed=seed)
-    exp.run(progress=False, time_budget_s=time_budget_s)
+    exp = Experiment(ExperimentConfig.from_json(task.config_json), seed=task.seed)
+    exp.run(progress=False, time_budget_s=task.time_budget_s)
     return RunResult(
-        seed=seed,
+        seed=task.seed,
         curves=exp.curves(),
         summary=exp.summary(),
         events=exp.events(),
         trajectory=exp.trajectory(),
+        name=task.name,
+        iterations=exp.iterations,
+        finished=exp.finished,
     )
 
 
+def run_one(config_json: str, seed: int, time_budget_s: float | None = None) -> RunResult:
+    """One run of a config given as JSON text."""
+    return run_task(Task("run", config_json, seed, time_budget_s))
+
+
 def default_jobs() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def _local(tasks: Sequence[Task], jobs: int) -> Iterator[tuple[Task, RunResult]]:
+    if jobs == 1:
+        for task in tasks:
+            yield task, run_task(task)
+        return
+    # spawn, not fork: polars' thread pool does not survive a fork (workers would deadlock).
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        futures = {pool.submit(run_task, task): task for task in tasks}
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+
+
+def _dask(tasks: Sequence[Task], jobs: int, address: Any) -> Iterator[tuple[Task, RunResult]]:
+    try:
+        from distributed import Client, LocalCluster
+        from distributed import as_completed as dask_completed
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("the dask backend needs dask.distributed: pip install 'dlcs[dask]'") from e
+    own_cluster = None
+    if address is None:
+        own_cluster = LocalCluster(
+            n_workers=jobs, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+        )
+        client = Client(own_cluster)
+    elif isinstance(address, Client):
+        client = address
+    else:
+        client = Client(address)  # a scheduler address or a cluster object
+    try:
+        keys = [f"dlcs-{t.name}-{t.seed}-{i}" for i, t in enumerate(tasks)]
+        by_key = dict(zip(keys, tasks))
+        futures = client.map(run_task, list(tasks), key=keys, pure=False, retries=2)
+        for fut, result in dask_completed(futures, with_results=True):
+            yield by_key[fut.key], result
+    finally:
+        if client is not address:
+            client.close()
+        if own_cluster is not None:
+            own_cluster.close()
+
+
+def execute(
+    tasks: Sequence[Task],
+    *,
+    backend: str = "local",
+    address: Any = None,
+    jobs: int | None = None,
+    progress: bool = True,
+    desc: str = "runs",
+) -> Iterator[tuple[Task, RunResult]]:
+    """Run every task on ``backend``; yields ``(task, result)`` as runs finish."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend '{backend}': expected one of {', '.join(BACKENDS)}")
+    if not tasks:
+        return
+    jobs = max(1, min(jobs or default_jobs(), len(tasks)))
+    source = _local(tasks, jobs) if backend == "local" else _dask(tasks, jobs, address)
+    with tqdm(total=len(tasks), desc=desc, unit="run", disable=not progress) as bar:
+        for item in source:
+            bar.update()
+            yield item
 
 
 def run_many(
     config: ExperimentConfig,
-    seeds: Sequence[int] | Iterable[int],
+    seeds: Iterable[int],
     jobs: int | None = None,
     progress: bool = True,
     desc: str = "runs",
+    backend: str = "local",
+    address: Any = None,
 ) -> list[RunResult]:
-    """Run every seed of one configuration, in parallel worker processes, in seed order."""
+    """Run every seed of one configuration in parallel; results in seed order."""
     seeds = list(seeds)
     text = config.to_json()
-    jobs = min(jobs or default_jobs(), len(seeds)) or 1
-    results: dict[int, RunResult] = {}
-    bar = tqdm(total=len(seeds), desc=desc, unit="run", disable=not progress)
-    if jobs == 1:
-        for seed in seeds:
-            results[seed] = run_one(text, seed)
-            bar.update()
-    else:
-        # spawn, not fork: polars' thread pool does not survive a fork (workers would deadlock).
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-            futures = {pool.submit(run_one, text, seed): seed for seed in seeds}
-            for fut in as_completed(futures):
-                results[futures[fut]] = fut.result()
-                bar.update()
-    bar.close()
+    tasks = [Task("run", text, s) for s in seeds]
+    results = {t.seed: r for t, r in execute(tasks, backend=backend, address=address, jobs=jobs,
+                                            progress=progress, desc=desc)}
     return [results[s] for s in seeds]
 
 

@@ -1,0 +1,151 @@
+"""Sweeps over configurations and seeds, on this machine or a Dask cluster.
+
+    >>> summary = dlcs.sweep({"S0": cfg, "big": big}, seeds=range(1000, 1015), out="sweeps/a")
+    >>> summary = dlcs.sweep(configs, seeds, backend="dask", address="tcp://scheduler:8786")
+
+or from the command line, ``dlcs sweep sweep.toml``, with a file such as::
+
+    out = "sweeps/population"          # where runs go (one parquet per run) and the summary
+    seeds = { start = 1000, count = 15 }   # or a list: seeds = [1, 2, 3]
+    backend = "local"                  # or "dask", with address = "tcp://host:8786"
+
+    [base]                             # an ExperimentConfig (partial) shared by every config
+    schedule = { phase_length = 2000 }
+
+    [configs.small]                    # each config: overrides laid over base
+    lcs.l1.population = 50
+    [configs.large]
+    lcs.l1.population = 200
+
+Each run writes ``<out>/runs/<name>/seed-<seed>.parquet`` (curves) and ``...-summary.parquet``;
+the combined summary (``config, seed, phase, metric, cumulative, ...``) goes to
+``<out>/summary.parquet`` and is returned. A sweep re-run with the same ``out`` reuses the runs it
+finds there (files are written atomically, so a killed sweep leaves no half-written run).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import polars as pl
+
+from .config import ExperimentConfig
+from .io import write_parquet
+from .runners import Task, execute
+
+
+def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, Mapping) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _run_paths(out: Path, name: str, seed: int) -> tuple[Path, Path]:
+    folder = out / "runs" / name
+    return folder / f"seed-{seed}.parquet", folder / f"seed-{seed}-summary.parquet"
+
+
+def sweep(
+    configs: Mapping[str, ExperimentConfig] | Sequence[ExperimentConfig],
+    seeds: Iterable[int],
+    *,
+    backend: str = "local",
+    address: Any = None,
+    jobs: int | None = None,
+    out: str | Path | None = None,
+    time_budget_s: float | None = None,
+    progress: bool = True,
+) -> pl.DataFrame:
+    """Run every config for every seed; return the combined per-run summary.
+
+    ``configs`` maps names to configs (a list is named ``c0, c1, ...``). With ``out``, each run's
+    curves and summary are written there as they finish and existing runs are reused.
+    ``time_budget_s`` bounds each run's wall time (runs stopped by it are marked
+    ``finished = False`` in the summary); use it on Dask, where Ctrl-C cannot reach worker threads.
+    """
+    named = dict(configs) if isinstance(configs, Mapping) else {f"c{i}": c for i, c in enumerate(configs)}
+    for name in named:
+        if not name or "/" in name or name.startswith("."):
+            raise ValueError(f"config name '{name}': expected a non-empty name without '/'")
+    seeds = list(seeds)
+    outdir = Path(out) if out is not None else None
+    frames: list[pl.DataFrame] = []
+    tasks: list[Task] = []
+    for name, cfg in named.items():
+        text = cfg.to_json()
+        for seed in seeds:
+            if outdir is not None:
+                _, summary_path = _run_paths(outdir, name, seed)
+                if summary_path.exists():
+                    frames.append(pl.read_parquet(summary_path))
+                    continue
+            tasks.append(Task(name, text, seed, time_budget_s))
+    if outdir is not None:
+        for name, cfg in named.items():
+            cfg.to_toml(outdir / "runs" / name / "config.toml")
+    for task, result in execute(tasks, backend=backend, address=address, jobs=jobs, progress=progress, desc="sweep"):
+        summary = result.summary.with_columns(
+            pl.lit(task.name).alias("config"),
+            pl.lit(task.seed, dtype=pl.Int64).alias("seed"),
+            pl.lit(result.finished).alias("finished"),
+        ).select("config", "seed", pl.all().exclude("config", "seed"))
+        if outdir is not None:
+            curves_path, summary_path = _run_paths(outdir, task.name, task.seed)
+            write_parquet(result.curves, curves_path)
+            write_parquet(summary, summary_path)
+        frames.append(summary)
+    combined = pl.concat(frames, how="diagonal_relaxed") if frames else pl.DataFrame()
+    if combined.height:
+        combined = combined.sort(["config", "seed", "phase", "metric"])
+    if outdir is not None and combined.height:
+        write_parquet(combined, outdir / "summary.parquet")
+    return combined
+
+
+def load_sweep_file(path: str | Path) -> dict[str, Any]:
+    """Read a sweep TOML file into ``sweep()`` keyword arguments (configs validated in Rust)."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"sweep file {path}: not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{path}: not valid TOML: {e}") from None
+    known = {"out", "seeds", "backend", "address", "jobs", "time_budget_s", "base", "configs"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"{path}: unknown key '{unknown[0]}': expected one of {', '.join(sorted(known))}")
+    base = data.get("base", {})
+    configs_raw = data.get("configs") or {"base": {}}
+    if not isinstance(configs_raw, dict):
+        raise ValueError(f"{path}: 'configs' must be a table of named configs")
+    configs: dict[str, ExperimentConfig] = {}
+    for name, over in configs_raw.items():
+        merged = _merge(base, over)
+        try:
+            configs[name] = ExperimentConfig.from_dict(merged)
+        except ValueError as e:
+            raise type(e)(f"{path}: configs.{name}: {e}") from None
+    seeds_raw = data.get("seeds", {"start": 1000, "count": 15})
+    if isinstance(seeds_raw, list) and all(isinstance(s, int) for s in seeds_raw):
+        seeds = seeds_raw
+    elif isinstance(seeds_raw, dict) and set(seeds_raw) <= {"start", "count"}:
+        start = int(seeds_raw.get("start", 1000))
+        seeds = list(range(start, start + int(seeds_raw.get("count", 15))))
+    else:
+        raise ValueError(f"{path}: seeds: expected a list of ints or {{ start = N, count = K }}")
+    return {
+        "configs": configs,
+        "seeds": seeds,
+        "backend": data.get("backend", "local"),
+        "address": data.get("address"),
+        "jobs": data.get("jobs"),
+        "out": data.get("out", str(path.with_suffix(""))),
+        "time_budget_s": data.get("time_budget_s"),
+    }
+
+
+__all__ = ["load_sweep_file", "sweep"]
