@@ -1,6 +1,8 @@
 """The ``dlcs`` command line.
 
     dlcs run [--config FILE.toml] [--runs 15] [--seed 1000] [--out out] [--jobs N]
+    dlcs experiment NAME [--runs 15] [--phase-length N] [--out out]   (or --list)
+    dlcs report [--runs 15] [--phase-length N] [--out out]
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import polars as pl
 
@@ -22,6 +24,9 @@ from .io import write_parquet, write_text
 from .plots import plot_curves, plot_trajectory
 from .runners import combine, default_jobs, run_many
 from .tables import compare_table, performance_table
+
+if TYPE_CHECKING:
+    from .experiments import Study
 
 
 def _load_config(args: argparse.Namespace) -> ExperimentConfig:
@@ -87,6 +92,82 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_sweep_file, sweep
+
+    kwargs = load_sweep_file(args.file)
+    if args.out:
+        kwargs["out"] = str(args.out)
+    if args.backend:
+        kwargs["backend"] = args.backend
+    if args.address:
+        kwargs["address"] = args.address
+    if args.jobs:
+        kwargs["jobs"] = args.jobs
+    configs = kwargs["configs"]
+    print(f"sweep {args.file}: {len(configs)} configs x {len(kwargs['seeds'])} seeds on {kwargs['backend']}")
+    summary = sweep(**kwargs, progress=not args.quiet)
+    tables = {
+        name: performance_table(summary.filter(pl.col("config") == name).drop("config"))
+        for name in configs
+    }
+    print(compare_table(tables))
+    print(f"wrote {kwargs['out']}/summary.parquet and {kwargs['out']}/runs/")
+    return 0
+
+
+def _study(args: argparse.Namespace) -> "Study":
+    from .experiments import Study
+
+    base = _load_config(args)
+    return Study(args.out, base=base, runs=args.runs, first_seed=args.seed, jobs=args.jobs or None,
+                 progress=not args.quiet)
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from .experiments import EXPERIMENTS
+    from .report import format_text, run_experiment
+
+    if args.list or not args.name:
+        width = max(len(n) for n in EXPERIMENTS)
+        for name, exp in EXPERIMENTS.items():
+            items = ", ".join(x.id for x in (*exp.tables, *exp.figures))
+            print(f"{name:<{width}}  {exp.title}  [{items}]")
+        return 0
+    if args.name not in EXPERIMENTS:
+        print(f"dlcs: error: unknown experiment {args.name!r}: expected one of {', '.join(EXPERIMENTS)}",
+              file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    with _study(args) as study:
+        result = run_experiment(args.name, study)
+        print(format_text(result))
+        print(f"\n{study.executed} runs computed, the rest read from {Path(args.out) / 'runs'} "
+              f"({time.perf_counter() - t0:.1f} s); tables in {Path(args.out) / 'tables'}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    t0 = time.perf_counter()
+    with _study(args) as study:
+        path = build_report(study)
+        print(f"wrote {path} ({study.executed} runs computed, {time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
+def _study_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=Path, help="base experiment config (TOML) the enhancements are applied to")
+    p.add_argument("--runs", type=int, default=15, help="runs per configuration (default 15)")
+    p.add_argument("--seed", type=int, default=1000, help="seed of the first run (default 1000)")
+    p.add_argument("--out", type=Path, default=Path("out"), help="output folder; runs are cached in OUT/runs")
+    p.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
+    p.add_argument("--profile", choices=["standard", "thesis"], help="phase lengths: standard 5,000 or thesis 1,500")
+    p.add_argument("--phase-length", type=int, help="iterations per phase (overrides the profile)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dlcs", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--version", action="version", version=f"dlcs {__version__}")
@@ -111,6 +192,21 @@ def build_parser() -> argparse.ArgumentParser:
                      help="skip the random-controller baseline column")
     run.add_argument("--quiet", action="store_true", help="no progress bars")
     run.set_defaults(func=cmd_run)
+
+    sw = sub.add_parser(
+        "sweep",
+        help="run a sweep file: several configs x seeds, locally or on a Dask cluster",
+        description="Run every config of a sweep TOML file for every seed (see dlcs.sweep for the "
+        "file format), write one parquet per run under OUT/runs/ and the combined summary, and "
+        "print the performance table per config. Runs already in OUT are reused.",
+    )
+    sw.add_argument("file", type=Path, help="sweep file (TOML)")
+    sw.add_argument("--out", type=Path, help="output folder (default: the file's 'out', else its name)")
+    sw.add_argument("--backend", choices=["local", "dask"], help="where runs execute (default: the file's, else local)")
+    sw.add_argument("--address", help="Dask scheduler address, e.g. tcp://host:8786 (default: a local cluster)")
+    sw.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=cmd_sweep)
     return parser
 
 
@@ -122,7 +218,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         rc: int = args.func(args)
         return rc
-    except (ConfigError, FileNotFoundError) as e:
+    except (ConfigError, ValueError, FileNotFoundError) as e:
         print(f"dlcs: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
