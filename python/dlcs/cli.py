@@ -207,6 +207,27 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=cmd_sweep)
+
+    exp = sub.add_parser(
+        "experiment",
+        help="run one experiment of the thesis (E5.1 .. E7.10, EA, EB, EC): tables and figures",
+        description="Run the configurations one experiment needs (reusing cached runs), print its "
+        "tables and write them (CSV, parquet) and its figures (PNG) under OUT.",
+    )
+    exp.add_argument("name", nargs="?", help="experiment name, e.g. E5.1 (see --list)")
+    exp.add_argument("--list", action="store_true", help="list every experiment with its title, tables and figures")
+    _study_options(exp)
+    exp.set_defaults(func=cmd_experiment)
+
+    rep = sub.add_parser(
+        "report",
+        help="run every experiment and write the HTML report OUT/report.html",
+        description="Run (or read from the cache) every experiment of the registry and write a "
+        "self-contained HTML report with a summary of the enhancements' effects, every table and "
+        "every figure (PNGs in OUT/figures).",
+    )
+    _study_options(rep)
+    rep.set_defaults(func=cmd_report)
     return parser
 
 
