@@ -125,7 +125,7 @@ def plot_curves(
         ax.legend(fontsize=7, loc="best", framealpha=0.85)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    runs = int(stats["runs"].max() or 0)
+    runs = int(stats["runs"].max() or 0)  # type: ignore[arg-type]
     fig.suptitle(title or f"Cumulative performance, mean ± SD over {runs} runs", fontsize=11)
     fig.tight_layout()
     out = Path(path)
@@ -220,7 +220,7 @@ def plot_trajectory(
                 continue
             hit = trajectory.filter(pl.col(col))
             if hit.height:
-                edge = {} if marker == "x" else {"edgecolors": "black", "linewidths": 0.5}
+                edge: dict[str, Any] = {} if marker == "x" else {"edgecolors": "black", "linewidths": 0.5}
                 ax.scatter(hit["robot_x"], hit["robot_y"], marker=marker, s=70, color=colour,
                            zorder=6, label=label, **edge)
         ax.plot(rx[:1], ry[:1], marker="o", ms=8, mfc="white", mec="black", zorder=7, label="robot start")
