@@ -130,8 +130,23 @@ pub struct RecordingConfig {
     pub window: usize,
     /// Record the robot's trajectory in the test phase C.
     pub trajectory: bool,
-    /// How many phase-C iterations the trajectory covers (SPEC B21: 300).
+    /// How many phase-C iterations the trajectory covers (SPEC B21: 300; at most
+    /// [`MAX_TRAJECTORY`], so that it never grows with the horizon).
     pub trajectory_iterations: usize,
+    /// Cap on the curve points of one phase (per metric): a phase of length L records every
+    /// `max(curve_stride, ceil(L / max_points_per_phase))`-th iteration (and its last one), so
+    /// the curves' memory is bounded whatever the horizon: at most
+    /// `max_points_per_phase + 1` rows per metric and phase. Default 1,000.
+    pub max_points_per_phase: u64,
+}
+
+impl RecordingConfig {
+    /// The stride a phase of `phase_length` iterations records its curves at (see
+    /// `max_points_per_phase`).
+    pub fn effective_stride(&self, phase_length: u64) -> u64 {
+        self.curve_stride
+            .max(phase_length.div_ceil(self.max_points_per_phase.max(1)))
+    }
 }
 
 impl Default for RecordingConfig {
@@ -141,6 +156,7 @@ impl Default for RecordingConfig {
             window: 500,
             trajectory: true,
             trajectory_iterations: 300,
+            max_points_per_phase: 1_000,
         }
     }
 }
@@ -172,6 +188,9 @@ pub struct ExperimentConfig {
 
 /// Largest moving window (the ring holds one byte per metric and iteration).
 pub const MAX_WINDOW: usize = 1 << 20;
+
+/// Largest trajectory, in iterations (about 50 bytes each).
+pub const MAX_TRAJECTORY: usize = 1_000_000;
 
 impl ExperimentConfig {
     /// Parse JSON given over the defaults (see the module docs), then validate.
@@ -281,6 +300,21 @@ impl ExperimentConfig {
             return Err(Error::config(
                 "recording.curve_stride",
                 "0: expected at least 1 iteration",
+            ));
+        }
+        if rec.max_points_per_phase == 0 {
+            return Err(Error::config(
+                "recording.max_points_per_phase",
+                "0: expected at least 1 curve point per phase",
+            ));
+        }
+        if rec.trajectory_iterations == 0 || rec.trajectory_iterations > MAX_TRAJECTORY {
+            return Err(Error::config(
+                "recording.trajectory_iterations",
+                format!(
+                    "{}: expected 1..={MAX_TRAJECTORY} iterations (the trajectory is kept in memory)",
+                    rec.trajectory_iterations
+                ),
             ));
         }
         if rec.window == 0 || rec.window > MAX_WINDOW {

@@ -13,8 +13,21 @@ pub enum Error {
         format: &'static str,
         message: String,
     },
+    /// A checkpoint could not be written, read or decoded (truncated, corrupted, wrong magic,
+    /// newer format). `path` is `None` for in-memory bytes.
+    #[error("checkpoint {}: {message}", path_label(path))]
+    Checkpoint {
+        path: Option<std::path::PathBuf>,
+        message: String,
+    },
     #[error(transparent)]
     Io(#[from] std::io::Error),
+}
+
+fn path_label(path: &Option<std::path::PathBuf>) -> std::path::Display<'_> {
+    path.as_deref()
+        .unwrap_or(std::path::Path::new("<bytes>"))
+        .display()
 }
 
 impl Error {

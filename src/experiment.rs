@@ -105,8 +105,9 @@ impl Experiment {
             };
             let chunk = (iterations - done).min(self.schedule.remaining_in_phase());
             let t0 = self.schedule.t();
+            let stride = self.config.recording.effective_stride(plan.length);
             for t in t0 + 1..=t0 + chunk {
-                self.iterate(&plan, t);
+                self.iterate(&plan, t, stride);
             }
             done += chunk;
             self.iterations += chunk;
@@ -285,9 +286,10 @@ impl Experiment {
         }
     }
 
-    /// One iteration `t` (1-based within the phase) of `plan`.
+    /// One iteration `t` (1-based within the phase) of `plan`; curve rows every `stride`
+    /// iterations ([`crate::config::RecordingConfig::effective_stride`]) and at the last one.
     #[inline]
-    fn iterate(&mut self, plan: &PhasePlan, t: u64) {
+    fn iterate(&mut self, plan: &PhasePlan, t: u64, stride: u64) {
         let tally = match plan.drive {
             Drive::Chase => self.chase_iteration(),
             Drive::AvoidTrials => self.avoid_trial(),
@@ -295,7 +297,7 @@ impl Experiment {
             Drive::Coordinated { c2 } => self.coordinated_iteration(plan, c2),
         };
         self.tracker.record(&tally);
-        if t.is_multiple_of(self.config.recording.curve_stride) || t == plan.length {
+        if t.is_multiple_of(stride) || t == plan.length {
             self.curves.record(plan.phase, t, &self.tracker);
         }
     }
