@@ -40,13 +40,32 @@ def _load_config(args: argparse.Namespace) -> ExperimentConfig:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    if args.resume:
+        out = Path(args.resume)
+        if not (out / "config.toml").exists():
+            raise FileNotFoundError(f"--resume {out}: no config.toml there (not a dlcs run folder)")
+        if args.config is None:
+            args.config = out / "config.toml"
+        meta = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+        seeds = meta.get("seeds") or list(range(args.seed, args.seed + args.runs))
+        args.checkpoint_every = args.checkpoint_every or meta.get("checkpoint_every")
+    else:
+        out = Path(args.out)
+        seeds = list(range(args.seed, args.seed + args.runs))
     cfg = _load_config(args)
-    out = Path(args.out)
-    seeds = list(range(args.seed, args.seed + args.runs))
+    if args.checkpoint_every is not None and args.checkpoint_every < 1:
+        raise ValueError(f"--checkpoint-every {args.checkpoint_every}: expected a positive number of iterations")
     jobs = args.jobs or default_jobs()
-    print(f"dlcs {__version__}: training the DLCS, {args.runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
+    runs = len(seeds)
+    print(f"dlcs {__version__}: training the DLCS, {runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
+    # Config and seeds go to disk first, so that an interrupted run can be resumed from them.
+    cfg.to_toml(out / "config.toml")
+    meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every, "finished": False}
+    write_text(json.dumps(meta, indent=2), out / "run.json")
+    ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
     t0 = time.perf_counter()
-    results = run_many(cfg, seeds, jobs=jobs, progress=not args.quiet, desc="DLCS runs")
+    results = run_many(cfg, seeds, jobs=jobs, progress=not args.quiet, desc="DLCS runs",
+                       checkpoint_root=ckpt_root, checkpoint_every=args.checkpoint_every)
     elapsed = time.perf_counter() - t0
 
     curves = combine(results, "curves")
@@ -63,7 +82,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         write_parquet(base_summary, out / "baseline_summary.parquet")
 
     print()
-    print(f"Final cumulative performance, mean ± SD over {args.runs} runs ({elapsed:.1f} s):")
+    print(f"Final cumulative performance, mean ± SD over {runs} runs ({elapsed:.1f} s):")
     print(compare_table(tables))
     print()
 
@@ -71,10 +90,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     write_parquet(summary, out / "summary.parquet")
     write_parquet(events, out / "events.parquet")
     write_parquet(tables["dlcs"], out / "performance.parquet")
-    cfg.to_toml(out / "config.toml")
-    write_text(
-        json.dumps({"version": __version__, "seeds": seeds, "seconds": elapsed}, indent=2), out / "run.json"
-    )
     plot_curves(curves, out / "curves.png", baseline=base_curves)
     plot_curves(curves, out / "curves_window.png", value="window", baseline=base_curves,
                 title=f"Moving-window performance (last {cfg.recording.window} iterations), mean ± SD")
@@ -87,6 +102,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         n = first.trajectory.height
         plot_trajectory(first.trajectory, layout, out / "trajectory.png",
                         title=f"Test phase C, first {n} iterations (seed {first.seed})")
+    meta.update(finished=True, seconds=elapsed)
+    write_text(json.dumps(meta, indent=2), out / "run.json")
     print(f"wrote {out}/: curves.parquet summary.parquet events.parquet performance.parquet "
           "config.toml curves.png curves_window.png trajectory.png")
     return 0
@@ -190,6 +207,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--phase-length", type=int, help="iterations per phase (overrides the profile)")
     run.add_argument("--no-baseline", dest="baseline", action="store_false",
                      help="skip the random-controller baseline column")
+    run.add_argument("--checkpoint-every", type=int, metavar="K",
+                     help="save each run every K iterations under OUT/checkpoints/seed-N/ (newest 3 kept)")
+    run.add_argument("--resume", type=Path, metavar="DIR",
+                     help="resume the runs of an earlier `dlcs run --out DIR` from their newest checkpoints")
     run.add_argument("--quiet", action="store_true", help="no progress bars")
     run.set_defaults(func=cmd_run)
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import time
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import polars as pl
@@ -62,6 +63,50 @@ class Experiment:
     def __init__(self, config: ExperimentConfig | None = None, *, seed: int = 0) -> None:
         self.config = config if config is not None else ExperimentConfig()
         self._exp = _core.Experiment(self.config.to_json(), seed=seed)
+
+    @classmethod
+    def _wrap(cls, core: _core.Experiment) -> Experiment:
+        exp = cls.__new__(cls)
+        exp._exp = core
+        exp.config = ExperimentConfig.from_json(core.config_json())
+        return exp
+
+    def save(self, path: str | Path) -> Path:
+        """Save the whole run to ``path`` (versioned binary envelope), atomically.
+
+        A crash during the save leaves any earlier file at ``path`` intact.
+        """
+        self._exp.save(Path(path))
+        return Path(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Experiment:
+        """Load a run saved with :meth:`save`; it resumes exactly where it stopped.
+
+        A truncated, corrupted or newer-version file raises :class:`dlcs.CheckpointError` and is
+        left untouched.
+        """
+        return cls._wrap(_core.Experiment.load(Path(path)))
+
+    def save_rotating(self, directory: str | Path, keep: int = 3) -> Path:
+        """Save as ``<directory>/ckpt-<iterations>.dlcs`` and delete all but the newest ``keep``."""
+        return Path(self._exp.save_rotating(Path(directory), keep))
+
+    @classmethod
+    def resume(cls, directory: str | Path) -> Experiment | None:
+        """The newest rotated checkpoint in ``directory``, loaded (None if there is none)."""
+        latest = _core.latest_checkpoint(Path(directory))
+        return None if latest is None else cls.load(latest)
+
+    def to_bytes(self) -> bytes:
+        return self._exp.to_bytes()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> Experiment:
+        return cls._wrap(_core.Experiment.from_bytes(data))
+
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        return (Experiment.from_bytes, (self.to_bytes(),))
 
     @property
     def seed(self) -> int:

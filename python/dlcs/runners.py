@@ -40,6 +40,10 @@ class Task:
     config_json: str
     seed: int
     time_budget_s: float | None = None
+    # With a checkpoint directory the run resumes from its newest checkpoint there, if any, and
+    # saves one every `checkpoint_every` iterations (and at the end).
+    checkpoint_dir: str | None = None
+    checkpoint_every: int | None = None
 
 
 @dataclass
@@ -60,8 +64,29 @@ def run_task(task: Task) -> RunResult:
     """Train and test one DLCS from start to end of its schedule (in this process)."""
     from .experiment import Experiment
 
-    exp = Experiment(ExperimentConfig.from_json(task.config_json), seed=task.seed)
-    exp.run(progress=False, time_budget_s=task.time_budget_s)
+    config = ExperimentConfig.from_json(task.config_json)
+    exp = Experiment.resume(task.checkpoint_dir) if task.checkpoint_dir else None
+    if exp is not None and (exp.config != config or exp.seed != task.seed):
+        raise ValueError(
+            f"checkpoints in {task.checkpoint_dir} belong to another config or seed than this run's "
+            f"(seed {exp.seed} vs {task.seed}): resume with the config they were made with"
+        )
+    if exp is None:
+        exp = Experiment(config, seed=task.seed)
+    if task.checkpoint_dir and task.checkpoint_every:
+        import time
+
+        deadline = None if task.time_budget_s is None else time.monotonic() + task.time_budget_s
+        while not exp.finished:
+            budget = None if deadline is None else max(0.0, deadline - time.monotonic())
+            exp.run(task.checkpoint_every, progress=False, time_budget_s=budget)
+            exp.save_rotating(task.checkpoint_dir)
+            if deadline is not None and time.monotonic() >= deadline:
+                break
+    else:
+        exp.run(progress=False, time_budget_s=task.time_budget_s)
+        if task.checkpoint_dir:
+            exp.save_rotating(task.checkpoint_dir)
     return RunResult(
         seed=task.seed,
         curves=exp.curves(),
@@ -157,11 +182,22 @@ def run_many(
     desc: str = "runs",
     backend: str = "local",
     address: Any = None,
+    checkpoint_root: str | os.PathLike[str] | None = None,
+    checkpoint_every: int | None = None,
 ) -> list[RunResult]:
-    """Run every seed of one configuration in parallel; results in seed order."""
+    """Run every seed of one configuration in parallel; results in seed order.
+
+    With ``checkpoint_root``, run ``s`` checkpoints into ``<checkpoint_root>/seed-<s>/`` every
+    ``checkpoint_every`` iterations and resumes from there when it is run again.
+    """
     seeds = list(seeds)
     text = config.to_json()
-    tasks = [Task("run", text, s) for s in seeds]
+    tasks = [
+        Task("run", text, s,
+             checkpoint_dir=None if checkpoint_root is None else os.path.join(checkpoint_root, f"seed-{s}"),
+             checkpoint_every=checkpoint_every)
+        for s in seeds
+    ]
     results = {t.seed: r for t, r in execute(tasks, backend=backend, address=address, jobs=jobs,
                                             progress=progress, desc=desc)}
     return [results[s] for s in seeds]

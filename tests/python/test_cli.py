@@ -41,3 +41,28 @@ def test_help_documents_every_option(capsys: pytest.CaptureFixture[str]) -> None
     text = capsys.readouterr().out
     for option in ["--config", "--runs", "--seed", "--out", "--jobs", "--profile", "--phase-length"]:
         assert option in text
+
+
+def test_checkpoint_every_and_resume_give_the_uninterrupted_results(tmp_path: Path) -> None:
+    import json
+
+    import dlcs
+
+    args = ["--runs", "2", "--phase-length", "300", "--jobs", "1", "--quiet", "--no-baseline"]
+    full = tmp_path / "full"
+    assert main(["run", *args, "--out", str(full), "--checkpoint-every", "700"]) == 0
+    assert sorted(p.name for p in (full / "checkpoints").iterdir()) == ["seed-1000", "seed-1001"]
+    # An "interrupted" run: config and seeds on disk, seed 1000 stopped at iteration 950,
+    # seed 1001 never started.
+    part = tmp_path / "part"
+    cfg = dlcs.ExperimentConfig.from_toml(full / "config.toml")
+    cfg.to_toml(part / "config.toml")
+    (part / "run.json").write_text(json.dumps({"seeds": [1000, 1001], "checkpoint_every": 700}))
+    e = dlcs.Experiment(cfg, seed=1000)
+    e.run(950, progress=False)
+    e.save_rotating(part / "checkpoints" / "seed-1000")
+    assert main(["run", "--resume", str(part), "--jobs", "1", "--quiet", "--no-baseline"]) == 0
+    a = pl.read_parquet(full / "summary.parquet")
+    b = pl.read_parquet(part / "summary.parquet")
+    assert a.equals(b)
+    assert pl.read_parquet(full / "curves.parquet").equals(pl.read_parquet(part / "curves.parquet"))

@@ -31,6 +31,7 @@ impl From<PyLcsError> for PyErr {
 pub fn controller_error(e: dlcs::Error) -> PyErr {
     match e {
         dlcs::Error::Io(io) => io.into(),
+        e @ dlcs::Error::Checkpoint { .. } => CheckpointError::new_err(e.to_string()),
         other => ConfigError::new_err(other.to_string()),
     }
 }

@@ -13,7 +13,7 @@ use dlcs::{Experiment, ExperimentConfig, LcsId, Metric};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 
 use crate::errors::{config_error, controller_error};
 
@@ -34,6 +34,16 @@ impl PyExperiment {
     }
 }
 
+impl PyExperiment {
+    fn wrap(inner: Experiment) -> Self {
+        Self {
+            inner: Mutex::new(inner),
+            stop: Arc::new(AtomicBool::new(false)),
+            stopped: AtomicBool::new(false),
+        }
+    }
+}
+
 #[pymethods]
 impl PyExperiment {
     #[new]
@@ -41,11 +51,45 @@ impl PyExperiment {
     fn new(config_json: &str, seed: u64) -> PyResult<Self> {
         let config = ExperimentConfig::from_json_str(config_json).map_err(controller_error)?;
         let inner = Experiment::new(config, seed).map_err(controller_error)?;
-        Ok(Self {
-            inner: Mutex::new(inner),
-            stop: Arc::new(AtomicBool::new(false)),
-            stopped: AtomicBool::new(false),
-        })
+        Ok(Self::wrap(inner))
+    }
+
+    /// Save the whole run (versioned envelope, postcard) to `path`, atomically.
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let exp = self.lock()?;
+        let exp: &Experiment = &exp;
+        py.detach(|| exp.save(&path)).map_err(controller_error)
+    }
+
+    /// Save into `directory` as `ckpt-<iterations>.dlcs`, keeping the newest `keep` files.
+    #[pyo3(signature = (directory, keep = 3))]
+    fn save_rotating(&self, py: Python<'_>, directory: std::path::PathBuf, keep: usize) -> PyResult<std::path::PathBuf> {
+        let exp = self.lock()?;
+        let exp: &Experiment = &exp;
+        py.detach(|| dlcs::checkpoint::save_rotating(exp, &directory, keep)).map_err(controller_error)
+    }
+
+    /// Load a run saved with `save`; it resumes bit-identically. The file is only read.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let exp = py.detach(|| Experiment::load(&path)).map_err(controller_error)?;
+        Ok(Self::wrap(exp))
+    }
+
+    /// The whole run as checkpoint bytes (what pickling uses).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = self.lock()?.to_checkpoint_bytes();
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self::wrap(Experiment::from_checkpoint_bytes(data).map_err(controller_error)?))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let bytes = slf.get().to_bytes(slf.py())?;
+        Ok((slf.get_type().getattr("from_bytes")?, (bytes,)))
     }
 
     /// Run up to `iterations` iterations (all that remain if None), GIL released. Ctrl-C is
@@ -194,6 +238,12 @@ impl PyExperiment {
         let exp = self.lock()?;
         crate::results::rules_dict(py, exp.controller().lcs(id))
     }
+}
+
+/// The newest rotated checkpoint (`ckpt-<n>.dlcs`) in `directory`, or None.
+#[pyfunction]
+pub fn latest_checkpoint(directory: std::path::PathBuf) -> PyResult<Option<std::path::PathBuf>> {
+    dlcs::checkpoint::latest(&directory).map_err(controller_error)
 }
 
 /// Code -> label maps for the curve columns `phase` and `metric`.

@@ -18,6 +18,8 @@ mod _core {
     use crate::experiment::PyExperiment;
     #[pymodule_export]
     use crate::experiment::curve_labels;
+    #[pymodule_export]
+    use crate::experiment::latest_checkpoint;
 
     /// Default configs as JSON, keyed by their Python class names (the schema lives in Rust).
     #[pyfunction]
