@@ -1,22 +1,135 @@
-//! The auction among the match set (SPEC B9, SCS `aoc.scs` `auction`).
+//! The auction among the match set (SPEC B9, SCS `aoc.scs` `auction`) and the default-hierarchy
+//! auction rules of B18.
 //!
+//! Standard (SCS):
 //! B_i  = cbid · (bid1 + bid2 · spec_i) · S_i
 //! EB_i = cbid · (ebid1 + ebid2 · spec_i) · S_i + N(0, bidsigma)
-//! winner = argmax EB_i provided EB_i > 0 (SCS starts from bidmaximum = 0); ties -> lowest index.
+//! winner = argmax EB_i provided EB_i > 0 (SCS starts from bidmaximum = 0); ties -> lowest index;
+//! the winner pays B_w.
+//!
+//! DH-A, C, D, E use the SCS specificity coefficients bid1 = ebid1 = 0.25, bid2 = ebid2 = 0.75/ℓ
+//! (factor 0.25 for an all-# condition, 1 for a fully specific one), whatever `bid1..ebid2` say.
 
 use serde::{Deserialize, Serialize};
 
 use crate::rng::{Rng, gaussian};
 use crate::store::ClassifierStore;
 
-/// How bids and effective bids are formed and the winner chosen. The default-hierarchy
-/// approaches of B18 (DH-B..E) become further variants; DH-A is `Standard` with bid2 > 0.
+/// How bids and effective bids are formed, the winner chosen and the payment set.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AuctionRule {
-    /// SCS: linear specificity factor, absolute Gaussian noise on the effective bid.
+    /// SCS: linear specificity factor from `bid1..ebid2`, absolute Gaussian noise.
     #[default]
     Standard,
+    /// DH-A: the SCS specificity-dependent bid and effective bid (0.25 + 0.75·spec/ℓ).
+    Specificity,
+    /// DH-B (CFS-C EBRPow): B_i = cbid·S_i; EB_i = B_i·max(spec_i/ℓ, br_min)^power + noise.
+    EffectiveBidBias {
+        #[serde(default = "default_power")]
+        power: f64,
+        #[serde(default = "default_br_min")]
+        br_min: f64,
+    },
+    /// DH-C (Goldberg's necessity auction): DH-A bids; the winner pays min(B_w, B_second),
+    /// B_second = the largest B among the other matched classifiers (its own B_w if alone).
+    Necessity,
+    /// DH-D (variance-sensitive bidding): DH-A bids; EB_i = B_i + N(0, beta_sigma·√Var_i) with
+    /// Var_i ← (1 − beta_v)·Var_i + beta_v·(payoff − B_i)² after each win.
+    VarianceSensitive {
+        #[serde(default = "default_beta_v")]
+        beta_v: f64,
+        #[serde(default = "default_beta_sigma")]
+        beta_sigma: f64,
+    },
+    /// DH-E: before a DH-A auction drop every g ∈ M with a strictly more specific s ∈ M
+    /// (cond(s) ⊂ cond(g)) of strength S_s ≥ theta·mean_M S; GA and covering replacement skip
+    /// classifiers with ≥ w_min wins in the last `recent` iterations and a reward ratio
+    /// ≥ reward_ratio.
+    SubsetPriority {
+        #[serde(default = "default_theta")]
+        theta: f64,
+        #[serde(default = "default_w_min")]
+        w_min: u32,
+        #[serde(default = "default_recent")]
+        recent: u32,
+        #[serde(default = "default_reward_ratio")]
+        reward_ratio: f64,
+    },
+}
+
+fn default_power() -> f64 {
+    2.0
+}
+fn default_br_min() -> f64 {
+    0.05
+}
+fn default_beta_v() -> f64 {
+    0.1
+}
+fn default_beta_sigma() -> f64 {
+    1.35
+}
+fn default_theta() -> f64 {
+    0.5
+}
+fn default_w_min() -> u32 {
+    5
+}
+fn default_recent() -> u32 {
+    100
+}
+fn default_reward_ratio() -> f64 {
+    0.7
+}
+
+impl AuctionRule {
+    /// DH-B with the SPEC defaults (power 2, br_min 0.05).
+    pub fn effective_bid_bias() -> Self {
+        AuctionRule::EffectiveBidBias {
+            power: default_power(),
+            br_min: default_br_min(),
+        }
+    }
+    /// DH-D with the SPEC defaults (beta_v 0.1, beta_sigma 1.35).
+    pub fn variance_sensitive() -> Self {
+        AuctionRule::VarianceSensitive {
+            beta_v: default_beta_v(),
+            beta_sigma: default_beta_sigma(),
+        }
+    }
+    /// DH-E with the SPEC defaults (theta 0.5, w_min 5, recent 100, reward_ratio 0.7).
+    pub fn subset_priority() -> Self {
+        AuctionRule::SubsetPriority {
+            theta: default_theta(),
+            w_min: default_w_min(),
+            recent: default_recent(),
+            reward_ratio: default_reward_ratio(),
+        }
+    }
+
+    /// DH-E's replacement protection, if this rule has one.
+    pub(crate) fn protection(&self) -> Option<Protect> {
+        match *self {
+            AuctionRule::SubsetPriority {
+                w_min,
+                reward_ratio,
+                ..
+            } => Some(Protect {
+                w_min: w_min.min(u32::from(u16::MAX)) as u16,
+                reward_ratio,
+            }),
+            _ => None,
+        }
+    }
+
+    /// Length of DH-E's recent-win window (0 = not kept).
+    pub(crate) fn recent_window(&self) -> usize {
+        match *self {
+            AuctionRule::SubsetPriority { recent, .. } => recent as usize,
+            _ => 0,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -50,7 +163,10 @@ impl Default for AuctionConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
     pub winner: usize,
+    /// B_w.
     pub bid: f64,
+    /// What the winner pays: B_w, or min(B_w, B_second) under the necessity auction.
+    pub payment: f64,
     pub effective_bid: f64,
 }
 
@@ -65,41 +181,216 @@ impl AuctionConfig {
         rng: &mut Rng,
         noisy: bool,
     ) -> Option<Outcome> {
+        let inv_len = 1.0 / store.condition_len as f64;
+        // DH-A factor cbid·(0.25 + 0.75·spec/ℓ).
+        let dh_a = |spec: f64| self.cbid * (0.25 + 0.75 * spec * inv_len);
         match self.rule {
-            AuctionRule::Standard => self.standard(store, match_set, rng, noisy),
+            AuctionRule::Standard => {
+                let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
+                let sigma = self.bid_sigma;
+                self.select(store, match_set, rng, noisy, false, |st, k| {
+                    let spec = f64::from(st.specificity[k]);
+                    let s = st.strength[k];
+                    let bid = self.cbid * (b1 + b2 * spec) * s;
+                    (bid, self.cbid * (e1 + e2 * spec) * s, sigma)
+                })
+            }
+            AuctionRule::Specificity => {
+                self.select(store, match_set, rng, noisy, false, |st, k| {
+                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
+                    (bid, bid, self.bid_sigma)
+                })
+            }
+            AuctionRule::EffectiveBidBias { power, br_min } => {
+                self.select(store, match_set, rng, noisy, false, |st, k| {
+                    let bid = self.cbid * st.strength[k];
+                    let br = (f64::from(st.specificity[k]) * inv_len).max(br_min);
+                    (bid, bid * br.powf(power), self.bid_sigma)
+                })
+            }
+            AuctionRule::Necessity => self.select(store, match_set, rng, noisy, true, |st, k| {
+                let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
+                (bid, bid, self.bid_sigma)
+            }),
+            AuctionRule::VarianceSensitive { beta_sigma, .. } => {
+                self.select(store, match_set, rng, noisy, false, |st, k| {
+                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
+                    (bid, bid, beta_sigma * st.variance[k].sqrt())
+                })
+            }
+            AuctionRule::SubsetPriority { theta, .. } => {
+                let threshold = theta * mean_strength(store, match_set);
+                self.select(store, match_set, rng, noisy, false, |st, k| {
+                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
+                    if dominated(st, match_set, k, threshold) {
+                        // Dropped before the auction: it does not bid.
+                        (bid, f64::NAN, 0.0)
+                    } else {
+                        (bid, bid, self.bid_sigma)
+                    }
+                })
+            }
         }
     }
 
-    fn standard(
+    /// The shared auction loop: `price(store, k)` gives (B_k, deterministic EB_k, noise σ_k);
+    /// an EB of NaN means "not in the auction" (stored as 0). With `necessity` the winner pays
+    /// min(B_w, largest B of the others).
+    #[inline(always)]
+    fn select<F>(
         &self,
         store: &mut ClassifierStore,
         match_set: &[u32],
         rng: &mut Rng,
         noisy: bool,
-    ) -> Option<Outcome> {
+        necessity: bool,
+        price: F,
+    ) -> Option<Outcome>
+    where
+        F: Fn(&ClassifierStore, usize) -> (f64, f64, f64),
+    {
         let mut best: Option<usize> = None;
         let mut best_eb = 0.0;
-        let noise_on = noisy && self.bid_sigma > 0.0;
+        // Largest and second-largest B among the bidders (necessity auction only).
+        let (mut top_b, mut top_k, mut second_b) =
+            (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
         for &k in match_set {
             let k = k as usize;
-            let spec = f64::from(store.specificity[k]);
-            let s = store.strength[k];
-            let bid = self.cbid * (self.bid1 + self.bid2 * spec) * s;
-            let mut ebid = self.cbid * (self.ebid1 + self.ebid2 * spec) * s;
-            if noise_on {
-                ebid += gaussian(rng, self.bid_sigma);
-            }
+            let (bid, mut ebid, sigma) = price(store, k);
             store.bid[k] = bid;
+            if ebid.is_nan() {
+                store.ebid[k] = 0.0;
+                continue;
+            }
+            if noisy && sigma > 0.0 {
+                ebid += gaussian(rng, sigma);
+            }
             store.ebid[k] = ebid;
             if ebid > best_eb {
                 best_eb = ebid;
                 best = Some(k);
             }
+            if necessity {
+                if bid > top_b {
+                    second_b = top_b;
+                    (top_b, top_k) = (bid, k);
+                } else if bid > second_b {
+                    second_b = bid;
+                }
+            }
         }
-        best.map(|w| Outcome {
-            winner: w,
-            bid: store.bid[w],
-            effective_bid: best_eb,
+        best.map(|w| {
+            let bid = store.bid[w];
+            let payment = if necessity {
+                let others = if top_k == w { second_b } else { top_b };
+                if others.is_finite() {
+                    bid.min(others)
+                } else {
+                    bid
+                }
+            } else {
+                bid
+            };
+            Outcome {
+                winner: w,
+                bid,
+                payment,
+                effective_bid: best_eb,
+            }
         })
+    }
+}
+
+fn mean_strength(store: &ClassifierStore, match_set: &[u32]) -> f64 {
+    if match_set.is_empty() {
+        return 0.0;
+    }
+    let sum: f64 = match_set.iter().map(|&k| store.strength[k as usize]).sum();
+    sum / match_set.len() as f64
+}
+
+/// DH-E: does some other strong s ∈ M have cond(s) ⊂ cond(g)? Both match the same message, so
+/// they agree wherever both are specific, and the strict-subset test reduces to
+/// care(g) ⊊ care(s).
+fn dominated(store: &ClassifierStore, match_set: &[u32], g: usize, threshold: f64) -> bool {
+    let spec_g = store.specificity[g];
+    let care_g = store.care(g);
+    match_set.iter().any(|&s| {
+        let s = s as usize;
+        store.specificity[s] > spec_g
+            && store.strength[s] >= threshold
+            && care_g
+                .iter()
+                .zip(store.care(s))
+                .all(|(&cg, &cs)| cg & !cs == 0)
+    })
+}
+
+/// DH-E's GA/covering replacement protection: ≥ `w_min` recent wins with a reward ratio
+/// ≥ `reward_ratio` (in the spirit of CFS-C RplCfUBd).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Protect {
+    pub w_min: u16,
+    pub reward_ratio: f64,
+}
+
+impl Protect {
+    #[inline]
+    pub fn protects(&self, store: &ClassifierStore, i: usize) -> bool {
+        let wins = store.recent_wins[i];
+        wins >= self.w_min
+            && f64::from(store.recent_rewarded[i]) >= self.reward_ratio * f64::from(wins)
+    }
+}
+
+/// DH-E bookkeeping: the winners of the last `recent` iterations as a ring, and per classifier
+/// the number of wins / rewarded wins in it (store columns), updated in O(1) per cycle. Each slot
+/// keeps the winner's serial id, so a row overwritten since is not debited.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RecentWins {
+    slots: Vec<(u32, u64, bool)>,
+    head: usize,
+    window: usize,
+}
+
+const NO_WIN: u32 = u32::MAX;
+
+impl RecentWins {
+    pub fn new(window: usize) -> Self {
+        RecentWins {
+            slots: Vec::with_capacity(window),
+            head: 0,
+            window,
+        }
+    }
+
+    /// Record this iteration: `winner` (None on the fallback path) and whether it was rewarded.
+    pub fn record(&mut self, store: &mut ClassifierStore, winner: Option<usize>, rewarded: bool) {
+        if self.window == 0 {
+            return;
+        }
+        let entry = match winner {
+            Some(w) => {
+                store.recent_wins[w] = store.recent_wins[w].saturating_add(1);
+                if rewarded {
+                    store.recent_rewarded[w] = store.recent_rewarded[w].saturating_add(1);
+                }
+                (w as u32, store.id[w], rewarded)
+            }
+            None => (NO_WIN, 0, false),
+        };
+        if self.slots.len() < self.window {
+            self.slots.push(entry);
+            return;
+        }
+        let (row, id, was_rewarded) = std::mem::replace(&mut self.slots[self.head], entry);
+        self.head = (self.head + 1) % self.window;
+        let row = row as usize;
+        if row != NO_WIN as usize && store.id.get(row) == Some(&id) {
+            store.recent_wins[row] = store.recent_wins[row].saturating_sub(1);
+            if was_rewarded {
+                store.recent_rewarded[row] = store.recent_rewarded[row].saturating_sub(1);
+            }
+        }
     }
 }

@@ -3,13 +3,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::auction::AuctionConfig;
+use crate::auction::{AuctionConfig, AuctionRule};
 use crate::bucket_brigade::PaymentConfig;
 use crate::condition::Rule;
 use crate::covering::Covering;
 use crate::error::Error;
 use crate::ga::{GaConfig, GaTrigger};
-use crate::taxation::TaxConfig;
+use crate::oscillation::Oscillation;
+use crate::taxation::{TaxConfig, TaxRule};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -33,6 +34,7 @@ pub struct LcsConfig {
     pub payment: PaymentConfig,
     pub covering: Covering,
     pub ga: GaConfig,
+    pub oscillation: Oscillation,
 }
 
 impl Default for LcsConfig {
@@ -50,6 +52,7 @@ impl Default for LcsConfig {
             payment: PaymentConfig::default(),
             covering: Covering::default(),
             ga: GaConfig::default(),
+            oscillation: Oscillation::default(),
         }
     }
 }
@@ -67,6 +70,14 @@ fn non_negative(field: &str, v: f64) -> Result<(), Error> {
         Ok(())
     } else {
         Err(Error::config(field, v, "a finite number >= 0"))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), Error> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "a finite number > 0"))
     }
 }
 
@@ -138,9 +149,75 @@ impl LcsConfig {
         finite("auction.bid2", a.bid2)?;
         finite("auction.ebid1", a.ebid1)?;
         finite("auction.ebid2", a.ebid2)?;
+        self.validate_auction_rule()?;
         probability("tax.bid_tax", self.tax.bid_tax)?;
         probability("tax.life_tax", self.tax.life_tax)?;
+        if let TaxRule::Enhanced {
+            kappa_b,
+            lambda_rho,
+            kappa_l,
+            tau_idle,
+        } = self.tax.rule
+        {
+            non_negative("tax.rule.kappa_b", kappa_b)?;
+            probability("tax.rule.lambda_rho", lambda_rho)?;
+            non_negative("tax.rule.kappa_l", kappa_l)?;
+            positive("tax.rule.tau_idle", tau_idle)?;
+            // The highest combined rate (ρ = 1, idle ≥ τ) must not take more than S.
+            let top = self.tax.bid_tax * (1.0 + kappa_b) + self.tax.life_tax * (1.0 + kappa_l);
+            if top > 1.0 {
+                return Err(Error::config(
+                    "tax.rule",
+                    format!("top rate {top}"),
+                    "bid_tax·(1 + kappa_b) + life_tax·(1 + kappa_l) <= 1",
+                ));
+            }
+        }
+        self.validate_covering()?;
+        if let Oscillation::Mutespec {
+            window,
+            n_min,
+            theta,
+            ..
+        } = self.oscillation
+        {
+            if !(1..=255).contains(&window) {
+                return Err(Error::config(
+                    "oscillation.window",
+                    window,
+                    "a window in 1..=255",
+                ));
+            }
+            if !(1..=window).contains(&n_min) {
+                return Err(Error::config(
+                    "oscillation.n_min",
+                    n_min,
+                    &format!("a count in 1..={window} (the window)"),
+                ));
+            }
+            if !(0.0..=0.5).contains(&theta) {
+                return Err(Error::config(
+                    "oscillation.theta",
+                    theta,
+                    "a fraction in [0, 0.5]",
+                ));
+            }
+        }
         let g = &self.ga;
+        if let Some(p) = g.trigger.steady_state_params() {
+            if p.window == 0 {
+                return Err(Error::config("ga.trigger.window", 0, "a window >= 1"));
+            }
+            non_negative("ga.trigger.eps_strength", p.eps_strength)?;
+            non_negative("ga.trigger.eps_bid", p.eps_bid)?;
+            if p.t_max == 0 || p.t_min > p.t_max {
+                return Err(Error::config(
+                    "ga.trigger.t_max",
+                    p.t_max,
+                    &format!("t_max >= 1 and >= t_min = {}", p.t_min),
+                ));
+            }
+        }
         if let GaTrigger::Period { period: 0 } = g.trigger {
             return Err(Error::config(
                 "ga.trigger.period",
@@ -164,6 +241,79 @@ impl LcsConfig {
                 0,
                 "a crowding subpopulation >= 1",
             ));
+        }
+        Ok(())
+    }
+}
+
+impl LcsConfig {
+    fn validate_auction_rule(&self) -> Result<(), Error> {
+        match self.auction.rule {
+            AuctionRule::Standard | AuctionRule::Specificity | AuctionRule::Necessity => Ok(()),
+            AuctionRule::EffectiveBidBias { power, br_min } => {
+                non_negative("auction.rule.power", power)?;
+                if !(br_min > 0.0 && br_min <= 1.0) {
+                    return Err(Error::config(
+                        "auction.rule.br_min",
+                        br_min,
+                        "a ratio in (0, 1]",
+                    ));
+                }
+                Ok(())
+            }
+            AuctionRule::VarianceSensitive { beta_v, beta_sigma } => {
+                probability("auction.rule.beta_v", beta_v)?;
+                non_negative("auction.rule.beta_sigma", beta_sigma)
+            }
+            AuctionRule::SubsetPriority {
+                theta,
+                w_min,
+                recent,
+                reward_ratio,
+            } => {
+                non_negative("auction.rule.theta", theta)?;
+                if !(1..=u32::from(u16::MAX)).contains(&recent) {
+                    return Err(Error::config(
+                        "auction.rule.recent",
+                        recent,
+                        "a window in 1..=65535",
+                    ));
+                }
+                if !(1..=recent).contains(&w_min) {
+                    return Err(Error::config(
+                        "auction.rule.w_min",
+                        w_min,
+                        &format!("a count in 1..={recent} (recent)"),
+                    ));
+                }
+                probability("auction.rule.reward_ratio", reward_ratio)
+            }
+        }
+    }
+
+    fn validate_covering(&self) -> Result<(), Error> {
+        let c = &self.covering;
+        if let Covering::Random { p_dont_care, .. } | Covering::MultiAction { p_dont_care, .. } = *c
+        {
+            probability("covering.p_dont_care", p_dont_care)?;
+        }
+        if let Some(phi) = c.weak_match_phi() {
+            non_negative("covering.weak_match_phi", phi)?;
+        }
+        if let Covering::MultiAction { k: Some(k), .. } = *c {
+            let actions = if self.action_len >= 63 {
+                u64::MAX
+            } else {
+                1u64 << self.action_len
+            };
+            let top = actions.min(self.population as u64);
+            if k == 0 || k as u64 > top {
+                return Err(Error::config(
+                    "covering.k",
+                    k,
+                    &format!("a count in 1..={top} (min of 2^action_len and the population)"),
+                ));
+            }
         }
         Ok(())
     }

@@ -6,17 +6,25 @@
 //! the other two symbols and action-bit flips, each with pmut; children get the parents' mean
 //! strength; each child replaces, by modified De Jong crowding, the most similar of
 //! `crowding_factor` candidates, each the weakest of `crowding_subpop` random members.
+//!
+//! Niche GA (SPEC (g), `scope = match_set`): selection and replacement both restricted to the
+//! current match set M, as in ZCS/XCS niche GAs. Replacement choice: the same modified De Jong
+//! crowding, with the worst-of-subpop candidates drawn from M instead of the whole population,
+//! so a niche replaces its own weak members and cannot delete rules of other niches (the GA
+//! takeover calibration found). At least one pair per call when |M| ≥ 2; no call when |M| < 2.
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
+use crate::auction::Protect;
 use crate::condition::{self, Symbol};
 use crate::ledger::Ledger;
 use crate::rng::Rng;
+use crate::steady_state::{SteadyStateMode, SteadyStateParams};
 use crate::store::{ClassifierStore, NewClassifier, Origin};
 
-/// When the GA is called; the steady-state detector of B14 becomes a further variant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// When the GA is called.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GaTrigger {
     Never,
@@ -24,6 +32,59 @@ pub enum GaTrigger {
     Period {
         period: u64,
     },
+    /// B14 steady-state detector on total strength and mean bid (see `steady_state`).
+    SteadyState {
+        #[serde(default = "ss_window")]
+        window: usize,
+        #[serde(default = "ss_eps_strength")]
+        eps_strength: f64,
+        #[serde(default = "ss_eps_bid")]
+        eps_bid: f64,
+        #[serde(default = "ss_t_min")]
+        t_min: u64,
+        #[serde(default = "ss_t_max")]
+        t_max: u64,
+    },
+    /// B14 `ss_mode = analytic`: the winners' mean strength near the analytic S_ss.
+    SteadyStateAnalytic {
+        #[serde(default = "ss_window")]
+        window: usize,
+        #[serde(default = "ss_eps_strength")]
+        eps_strength: f64,
+        #[serde(default = "ss_eps_bid")]
+        eps_bid: f64,
+        #[serde(default = "ss_t_min")]
+        t_min: u64,
+        #[serde(default = "ss_t_max")]
+        t_max: u64,
+    },
+}
+
+fn ss_window() -> usize {
+    20
+}
+fn ss_eps_strength() -> f64 {
+    0.01
+}
+fn ss_eps_bid() -> f64 {
+    0.05
+}
+fn ss_t_min() -> u64 {
+    50
+}
+fn ss_t_max() -> u64 {
+    300
+}
+
+/// Which classifiers the GA selects from and replaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GaScope {
+    /// The whole population (SCS).
+    #[default]
+    Population,
+    /// The current match set (niche GA, SPEC (g)).
+    MatchSet,
 }
 
 impl Default for GaTrigger {
@@ -33,12 +94,90 @@ impl Default for GaTrigger {
 }
 
 impl GaTrigger {
-    /// Whether the GA runs at the end of the `learning_cycles`-th learning cycle (1-based).
+    /// B14 steady-state trigger with the SPEC defaults (W 20, ε_S 0.01, ε_B 0.05, T_min 50,
+    /// T_max 300).
+    pub fn steady_state() -> Self {
+        GaTrigger::SteadyState {
+            window: ss_window(),
+            eps_strength: ss_eps_strength(),
+            eps_bid: ss_eps_bid(),
+            t_min: ss_t_min(),
+            t_max: ss_t_max(),
+        }
+    }
+
+    /// The analytic mode of B14 with the SPEC defaults.
+    pub fn steady_state_analytic() -> Self {
+        match Self::steady_state() {
+            GaTrigger::SteadyState {
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            } => GaTrigger::SteadyStateAnalytic {
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            },
+            _ => unreachable!(),
+        }
+    }
+
+    /// Whether the GA runs at the end of the `learning_cycles`-th learning cycle (1-based),
+    /// for the clock triggers; the steady-state triggers decide in their detector.
     pub fn fires(&self, learning_cycles: u64) -> bool {
         match *self {
-            GaTrigger::Never => false,
+            GaTrigger::Never
+            | GaTrigger::SteadyState { .. }
+            | GaTrigger::SteadyStateAnalytic { .. } => false,
             GaTrigger::Period { period } => period > 0 && learning_cycles.is_multiple_of(period),
         }
+    }
+
+    /// The detector parameters of a steady-state trigger.
+    pub fn steady_state_params(&self) -> Option<SteadyStateParams> {
+        let (mode, window, eps_strength, eps_bid, t_min, t_max) = match *self {
+            GaTrigger::SteadyState {
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            } => (
+                SteadyStateMode::Relative,
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            ),
+            GaTrigger::SteadyStateAnalytic {
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            } => (
+                SteadyStateMode::Analytic,
+                window,
+                eps_strength,
+                eps_bid,
+                t_min,
+                t_max,
+            ),
+            _ => return None,
+        };
+        Some(SteadyStateParams {
+            mode,
+            window,
+            eps_strength,
+            eps_bid,
+            t_min,
+            t_max,
+        })
     }
 }
 
@@ -46,6 +185,7 @@ impl GaTrigger {
 #[serde(default, deny_unknown_fields)]
 pub struct GaConfig {
     pub trigger: GaTrigger,
+    pub scope: GaScope,
     pub proportion_select: f64,
     pub p_mut: f64,
     pub p_cross: f64,
@@ -58,6 +198,7 @@ impl Default for GaConfig {
     fn default() -> Self {
         GaConfig {
             trigger: GaTrigger::default(),
+            scope: GaScope::Population,
             proportion_select: 0.2,
             p_mut: 0.02,
             p_cross: 1.0,
@@ -88,27 +229,50 @@ impl GaConfig {
         (self.proportion_select * n as f64 * 0.5).round() as usize
     }
 
-    /// One GA call on `store` at cycle `t`.
+    /// One GA call on `store` at cycle `t`. `match_set` is this cycle's M (used by the niche
+    /// scope); `protect` is DH-E's replacement protection.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn run(
         &self,
         store: &mut ClassifierStore,
+        match_set: &[u32],
+        protect: Option<Protect>,
         rng: &mut Rng,
         t: u64,
         ledger: &mut Ledger,
         scratch: &mut GaScratch,
     ) -> GaStats {
-        let n = store.len();
         let w = store.words;
         let len = store.condition_len;
+        let pool = match self.scope {
+            GaScope::Population => None,
+            GaScope::MatchSet => Some(match_set),
+        };
+        let pairs = match pool {
+            None => self.pairs(store.len()),
+            Some(m) if m.len() < 2 => 0,
+            Some(m) => self.pairs(m.len()).max(1),
+        };
         let mut stats = GaStats {
-            pairs: self.pairs(n),
+            pairs,
             ..GaStats::default()
         };
         scratch.words.resize(4 * w, 0);
-        let mut sum: f64 = store.strength.iter().sum();
+        let mut sum: f64 = match pool {
+            None => store.strength.iter().sum(),
+            Some(m) => m.iter().map(|&k| store.strength[k as usize]).sum(),
+        };
         for _ in 0..stats.pairs {
-            let mate1 = roulette(&store.strength, sum, rng);
-            let mate2 = roulette(&store.strength, sum, rng);
+            let (mate1, mate2) = match pool {
+                None => (
+                    roulette(&store.strength, sum, rng),
+                    roulette(&store.strength, sum, rng),
+                ),
+                Some(m) => (
+                    roulette_among(&store.strength, m, sum, rng),
+                    roulette_among(&store.strength, m, sum, rng),
+                ),
+            };
             let site = if rng.random_bool(self.p_cross) {
                 stats.crossovers += 1;
                 rng.random_range(1..=len)
@@ -126,7 +290,7 @@ impl GaConfig {
             stats.mutations += m1 + m2;
             let inheritance = 0.5 * (store.strength[mate1] + store.strength[mate2]);
             for (c, v, a) in [(&*c1, &*v1, a1), (&*c2, &*v2, a2)] {
-                let mort = self.crowding(store, c, v, a, rng);
+                let mort = self.crowding(store, c, v, a, pool, &[], protect, rng);
                 let old = store.strength[mort];
                 sum += inheritance - old;
                 ledger.removed += old;
@@ -148,18 +312,51 @@ impl GaConfig {
     }
 
     /// Modified De Jong crowding: the most similar of `crowding_factor` worst-of-subpop picks.
-    fn crowding(
+    /// Candidates come from `pool` (all rows if `None`); rows in `exclude` and rows `protect`
+    /// shields are redrawn (a bounded number of times, so a fully protected pool still yields
+    /// a row).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn crowding(
         &self,
         store: &ClassifierStore,
         care: &[u64],
         value: &[u64],
         action: u64,
+        pool: Option<&[u32]>,
+        exclude: &[u32],
+        protect: Option<Protect>,
         rng: &mut Rng,
     ) -> usize {
+        let guarded = !exclude.is_empty() || protect.is_some();
+        let draw = |rng: &mut Rng| -> usize {
+            let mut pick = || match pool {
+                None => rng.random_range(0..store.len()),
+                Some(m) => m[rng.random_range(0..m.len())] as usize,
+            };
+            let mut k = pick();
+            if guarded {
+                for _ in 0..64 {
+                    let shielded = exclude.contains(&(k as u32))
+                        || protect.is_some_and(|p| p.protects(store, k));
+                    if !shielded {
+                        break;
+                    }
+                    k = pick();
+                }
+            }
+            k
+        };
         let mut best = 0;
         let mut best_match = -1i64;
         for _ in 0..self.crowding_factor.max(1) {
-            let cand = worst_of(&store.strength, self.crowding_subpop, rng);
+            // The weakest of `crowding_subpop` draws (with replacement; SCS `worstofn`).
+            let mut cand = draw(rng);
+            for _ in 1..self.crowding_subpop {
+                let other = draw(rng);
+                if store.strength[cand] > store.strength[other] {
+                    cand = other;
+                }
+            }
             let same = condition::similarity(
                 store.condition_len,
                 care,
@@ -190,16 +387,39 @@ fn roulette(strength: &[f64], sum: f64, rng: &mut Rng) -> usize {
     strength.len() - 1
 }
 
-/// The weakest of `n` uniformly drawn members (with replacement; SCS `worstofn`).
-fn worst_of(strength: &[f64], n: usize, rng: &mut Rng) -> usize {
-    let mut worst = rng.random_range(0..strength.len());
-    for _ in 1..n {
-        let cand = rng.random_range(0..strength.len());
-        if strength[worst] > strength[cand] {
-            worst = cand;
+/// Roulette among the rows of `pool` (`sum` = their total strength).
+fn roulette_among(strength: &[f64], pool: &[u32], sum: f64, rng: &mut Rng) -> usize {
+    let target = rng.random::<f64>() * sum;
+    let mut part = 0.0;
+    for &k in pool {
+        part += strength[k as usize];
+        if part >= target {
+            return k as usize;
         }
     }
-    worst
+    pool[pool.len() - 1] as usize
+}
+
+/// Strength-proportional pick over all rows (covering C's parent); `None` if every strength is
+/// 0 (CFS-C excludes S ≤ 0).
+pub(crate) fn roulette_positive(strength: &[f64], rng: &mut Rng) -> Option<usize> {
+    let sum: f64 = strength.iter().sum();
+    if sum <= 0.0 {
+        return None;
+    }
+    let target = rng.random::<f64>() * sum;
+    let mut part = 0.0;
+    let mut last = None;
+    for (j, &s) in strength.iter().enumerate() {
+        if s > 0.0 {
+            part += s;
+            last = Some(j);
+            if part >= target {
+                return last;
+            }
+        }
+    }
+    last
 }
 
 /// One-point crossover of the conditions of `p1`, `p2` at SCS site `site` (1..=ℓ+1): child1 =

@@ -54,6 +54,30 @@ pub struct ClassifierStore {
     pub(crate) last_match_t: Vec<u64>,
     pub(crate) birth_t: Vec<u64>,
     pub(crate) origin: Vec<Origin>,
+    /// Serial number of the classifier in this row (unique over the run; a row that is
+    /// overwritten gets a new one), so that records of past wins can tell whether they still
+    /// refer to the same classifier.
+    pub(crate) id: Vec<u64>,
+    pub(crate) next_id: u64,
+    // Columns of the enhancements (B11-B18): allocated with the row, touched only by the
+    // strategy that needs them, so the standard hot loop never reads them.
+    /// ρ_i, EWMA of punishment when i wins (B11).
+    pub(crate) rho: Vec<f64>,
+    /// Var_i, EWMA of the squared payoff surprise (payoff − B_i)² (DH-D, B18).
+    pub(crate) variance: Vec<f64>,
+    /// Sign of the last reinforcement i received as winner: −1, 0 (none yet, or r = 0), +1 (B12).
+    pub(crate) last_sign: Vec<i8>,
+    /// Wins and rewarded wins among the last `recent` iterations (DH-E protection, B18).
+    pub(crate) recent_wins: Vec<u16>,
+    pub(crate) recent_rewarded: Vec<u16>,
+    /// Win history ring buffers H_i (B17), `history_window` slots per row: the message of each
+    /// win (`words` words per slot) and sign(r). Empty unless the oscillation remedy is on.
+    pub(crate) history_window: usize,
+    pub(crate) hist_msg: Vec<u64>,
+    pub(crate) hist_sign: Vec<i8>,
+    /// Number of valid slots (≤ window) and the next slot to write.
+    pub(crate) hist_len: Vec<u8>,
+    pub(crate) hist_head: Vec<u8>,
 }
 
 impl ClassifierStore {
@@ -78,7 +102,34 @@ impl ClassifierStore {
             last_match_t: Vec::with_capacity(capacity),
             birth_t: Vec::with_capacity(capacity),
             origin: Vec::with_capacity(capacity),
+            id: Vec::with_capacity(capacity),
+            next_id: 0,
+            rho: Vec::with_capacity(capacity),
+            variance: Vec::with_capacity(capacity),
+            last_sign: Vec::with_capacity(capacity),
+            recent_wins: Vec::with_capacity(capacity),
+            recent_rewarded: Vec::with_capacity(capacity),
+            history_window: 0,
+            hist_msg: Vec::new(),
+            hist_sign: Vec::new(),
+            hist_len: Vec::with_capacity(capacity),
+            hist_head: Vec::with_capacity(capacity),
         }
+    }
+
+    /// Give every row a win-history ring buffer of `window` slots (B17; `window` ≤ 255).
+    /// Call before pushing rows; the columns are then allocated once, with the rows.
+    pub fn enable_history(&mut self, window: usize) {
+        assert!(
+            (1..=255).contains(&window),
+            "history window {window}: expected 1..=255"
+        );
+        self.history_window = window;
+        let n = self.len();
+        self.hist_msg = vec![0; n * window * self.words];
+        self.hist_sign = vec![0; n * window];
+        self.hist_msg
+            .reserve(self.strength.capacity().saturating_sub(n) * window * self.words);
     }
 
     /// Append a classifier with fresh bookkeeping.
@@ -99,6 +150,19 @@ impl ClassifierStore {
         self.last_match_t.push(NEVER);
         self.birth_t.push(new.birth_t);
         self.origin.push(new.origin);
+        self.id.push(self.next_id);
+        self.next_id += 1;
+        self.rho.push(0.0);
+        self.variance.push(0.0);
+        self.last_sign.push(0);
+        self.recent_wins.push(0);
+        self.recent_rewarded.push(0);
+        let h = self.history_window;
+        self.hist_msg
+            .resize(self.hist_msg.len() + h * self.words, 0);
+        self.hist_sign.resize(self.hist_sign.len() + h, 0);
+        self.hist_len.push(0);
+        self.hist_head.push(0);
     }
 
     /// Overwrite row `i` with a new classifier (GA replacement, covering): fresh bookkeeping.
@@ -122,6 +186,35 @@ impl ClassifierStore {
         self.last_match_t[i] = NEVER;
         self.birth_t[i] = new.birth_t;
         self.origin[i] = new.origin;
+        self.id[i] = self.next_id;
+        self.next_id += 1;
+        self.rho[i] = 0.0;
+        self.variance[i] = 0.0;
+        self.last_sign[i] = 0;
+        self.recent_wins[i] = 0;
+        self.recent_rewarded[i] = 0;
+        self.hist_len[i] = 0;
+        self.hist_head[i] = 0;
+    }
+
+    /// Record a win of row `i` on `message` with reinforcement sign `sign` in its ring buffer.
+    pub(crate) fn push_history(&mut self, i: usize, message: &[u64], sign: i8) {
+        let (h, w) = (self.history_window, self.words);
+        let slot = usize::from(self.hist_head[i]);
+        let at = (i * h + slot) * w;
+        self.hist_msg[at..at + w].copy_from_slice(&message[..w]);
+        self.hist_sign[i * h + slot] = sign;
+        self.hist_head[i] = ((slot + 1) % h) as u8;
+        self.hist_len[i] = (usize::from(self.hist_len[i]) + 1).min(h) as u8;
+    }
+
+    /// The valid history slots of row `i` as (message, sign) pairs, in no particular order.
+    pub fn history(&self, i: usize) -> impl Iterator<Item = (&[u64], i8)> + '_ {
+        let (h, w) = (self.history_window, self.words);
+        (0..usize::from(self.hist_len.get(i).copied().unwrap_or(0))).map(move |slot| {
+            let at = (i * h + slot) * w;
+            (&self.hist_msg[at..at + w], self.hist_sign[i * h + slot])
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -191,6 +284,29 @@ impl ClassifierStore {
     }
     pub fn origins(&self) -> &[Origin] {
         &self.origin
+    }
+    /// Serial numbers of the classifiers in the rows.
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+    /// ρ_i of the enhanced bid tax (B11).
+    pub fn rho(&self) -> &[f64] {
+        &self.rho
+    }
+    /// Payoff variance of variance-sensitive bidding (DH-D).
+    pub fn variances(&self) -> &[f64] {
+        &self.variance
+    }
+    /// Sign of each classifier's last reinforcement as winner (B12 gate).
+    pub fn last_signs(&self) -> &[i8] {
+        &self.last_sign
+    }
+    /// Wins in the recent window of DH-E (maintained only under `subset_priority`).
+    pub fn recent_wins(&self) -> &[u16] {
+        &self.recent_wins
+    }
+    pub fn recent_rewarded(&self) -> &[u16] {
+        &self.recent_rewarded
     }
     pub fn total_strength(&self) -> f64 {
         self.strength.iter().sum()

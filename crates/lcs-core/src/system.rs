@@ -1,17 +1,25 @@
 //! `ClassifierSystem`: the major cycle of Goldberg's SCS in its exact order (SPEC B9, B10):
 //! match → (no match: no-match path) → auction → taxcollector → clearinghouse → effector;
 //! then, after the environment, reinforcement; then GA trigger and advance.
+//!
+//! The enhancements (B11-B18) plug in at the SCS positions: covering before the auction (its
+//! rules bid in the same cycle), the auction rule, the tax rule and the payment rule in steps
+//! 1-3, the per-win bookkeeping (ρ, payoff variance, win history, Mutespec, cover-effector)
+//! after reinforcement, the GA trigger and DH-E's recent-win window at the end of the cycle.
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
+use crate::auction::{AuctionRule, RecentWins};
 use crate::condition::{self, Rule, words_for};
 use crate::config::LcsConfig;
-use crate::covering::Covering;
+use crate::covering::{self, CoverCtx, CoverScratch, Covering};
 use crate::error::Error;
 use crate::ga::{GaScratch, GaStats};
 use crate::ledger::Ledger;
+use crate::oscillation::{self, Oscillation};
 use crate::rng::{self, Rng};
+use crate::steady_state::{Observation, SteadyStateDetector, SteadyStateTrace};
 use crate::store::{ClassifierStore, NewClassifier, Origin};
 
 /// What happened in the current cycle.
@@ -19,8 +27,10 @@ use crate::store::{ClassifierStore, NewClassifier, Origin};
 pub struct StepRecord {
     /// Index of the classifier that acted.
     pub winner: usize,
-    /// Its bid B_w (paid when learning).
+    /// Its bid B_w.
     pub bid: f64,
+    /// What it paid (when learning): B_w, or min(B_w, B_second) under the necessity auction.
+    pub payment: f64,
     /// Its effective bid EB_w (on the fallback path: the one stored from its last auction).
     pub effective_bid: f64,
     /// Its strength after this cycle's updates so far (taxes, payment, reinforcement).
@@ -31,6 +41,10 @@ pub struct StepRecord {
     pub covered: bool,
     /// No match (or no positive effective bid): the old winner acted again.
     pub fallback: bool,
+    /// Mutespec split this cycle's winner (B17).
+    pub mutespec: bool,
+    /// The GA ran at the end of this cycle.
+    pub ga: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -40,8 +54,14 @@ pub struct Counters {
     /// Cycles completed with learning on (the GA period counts these).
     pub learning_cycles: u64,
     pub ga_calls: u64,
+    /// Covering events (approaches A-D: cycles that covered; cover-effector: punished wins
+    /// that were copied).
     pub cover_events: u64,
+    /// Classifiers created by covering (k per event under approach D).
+    pub covered_classifiers: u64,
     pub fallback_events: u64,
+    /// Mutespec events (B17).
+    pub mutespec_events: u64,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -57,13 +77,28 @@ pub struct ClassifierSystem {
     winner: usize,
     old_winner: usize,
     learning: bool,
-    // Scratch (rebuilt on demand after deserialization).
-    #[serde(skip)]
+    /// This cycle's message (win histories record it at reinforcement).
+    message: Vec<u64>,
+    /// This cycle's reinforcement, the bucket-brigade payment the old winner received and the
+    /// winner's B_w/S_w at the auction (steady-state inputs, DH-E window).
+    cycle_reward: f64,
+    cycle_income: f64,
+    cycle_bid_ratio: f64,
+    /// Mean bid over this cycle's M (None if M is empty); kept only for the steady-state trigger.
+    cycle_mean_bid: Option<f64>,
+    /// DH-E's recent-win window (empty unless `subset_priority`).
+    recent: RecentWins,
+    /// B14 detector (steady-state triggers only).
+    steady: Option<SteadyStateDetector>,
+    /// This cycle's M (checkpointed: the niche GA at the end of the cycle reads it).
     match_set: Vec<u32>,
+    // Scratch (rebuilt on demand after deserialization).
     #[serde(skip)]
     matched: Vec<bool>,
     #[serde(skip)]
     ga_scratch: GaScratch,
+    #[serde(skip)]
+    cover_scratch: CoverScratch,
 }
 
 impl ClassifierSystem {
@@ -75,6 +110,10 @@ impl ClassifierSystem {
         let mut rng = rng::seeded(seed);
         let (len, alen) = (config.condition_len, config.action_len);
         let mut store = ClassifierStore::new(len, alen, config.population);
+        let window = config.oscillation.history_window();
+        if window > 0 {
+            store.enable_history(window);
+        }
         for (i, text) in config.initial_rules.iter().enumerate() {
             let rule = Rule::parse(i, text, len, alen)?;
             let strength = rule.strength.unwrap_or(config.initial_strength);
@@ -117,7 +156,21 @@ impl ClassifierSystem {
             ..Ledger::default()
         };
         let n = store.len();
+        let recent = RecentWins::new(config.auction.rule.recent_window());
+        let steady = config
+            .ga
+            .trigger
+            .steady_state_params()
+            .map(|p| SteadyStateDetector::new(p, config.tax.bid_tax + config.tax.life_tax));
         Ok(ClassifierSystem {
+            message: vec![0; words_for(len)],
+            cycle_reward: 0.0,
+            cycle_income: 0.0,
+            cycle_bid_ratio: 0.0,
+            cycle_mean_bid: None,
+            recent,
+            steady,
+            cover_scratch: CoverScratch::default(),
             config,
             store,
             rng,
@@ -161,6 +214,7 @@ impl ClassifierSystem {
             self.matched[k as usize] = false;
         }
         self.store.match_into(message, &mut self.match_set);
+        self.message.copy_from_slice(message);
         let t = self.counters.cycles;
         for &k in &self.match_set {
             let k = k as usize;
@@ -168,20 +222,37 @@ impl ClassifierSystem {
             self.store.n_match[k] += 1;
             self.store.last_match_t[k] = t;
         }
+        self.cycle_reward = 0.0;
+        self.cycle_income = 0.0;
 
-        // 1. auction (B9); bid noise only when learning.
+        // Covering (B16): M = ∅, or the optional ZCS trigger Σ_M S < φ · mean S.
+        let mut covered = false;
+        if self.config.covering.covers_no_match() {
+            let weak = self.config.covering.weak_match_phi().is_some_and(|phi| {
+                let sum_m: f64 = self
+                    .match_set
+                    .iter()
+                    .map(|&k| self.store.strength[k as usize])
+                    .sum();
+                sum_m * (n as f64) < phi * self.ledger.expected_total()
+            });
+            if self.match_set.is_empty() || weak {
+                self.cover_now(t);
+                covered = true;
+            }
+        }
+
+        // 1. auction (B9, B18); bid noise only when learning.
         let outcome = self.config.auction.run(
             &mut self.store,
             &self.match_set,
             &mut self.rng,
             self.learning,
         );
-        let (winner, fallback) = match outcome {
-            Some(o) => (o.winner, false),
-            None => match self.config.covering {
-                // SCS: "if no match, oldwinner wins again" with its stored bid.
-                Covering::None => (self.old_winner, true),
-            },
+        let (winner, payment, fallback) = match outcome {
+            Some(o) => (o.winner, o.payment, false),
+            // SCS: "if no match, oldwinner wins again" with its stored bid.
+            None => (self.old_winner, self.store.bid[self.old_winner], true),
         };
         if fallback {
             self.counters.fallback_events += 1;
@@ -190,22 +261,36 @@ impl ClassifierSystem {
         }
         self.winner = winner;
         let bid = self.store.bid[winner];
+        if self.steady.is_some() {
+            let s = self.store.strength[winner];
+            self.cycle_bid_ratio = if s > 0.0 { bid / s } else { 0.0 };
+            self.cycle_mean_bid = (!self.match_set.is_empty()).then(|| {
+                let sum: f64 = self
+                    .match_set
+                    .iter()
+                    .map(|&k| self.store.bid[k as usize])
+                    .sum();
+                sum / self.match_set.len() as f64
+            });
+        }
 
         if self.learning {
             let s_min = self.config.strength_min;
-            // 2. taxcollector, 3. clearinghouse (B10).
+            // 2. taxcollector, 3. clearinghouse (B10, B11, B12).
             self.config.tax.collect(
-                &mut self.store.strength,
+                &mut self.store,
                 &self.matched,
                 &self.match_set,
+                t,
                 s_min,
                 &mut self.ledger,
             );
-            self.config.payment.clear(
+            self.cycle_income = self.config.payment.clear(
                 &mut self.store.strength,
+                &self.store.last_sign,
                 winner,
                 self.old_winner,
-                bid,
+                payment,
                 s_min,
                 &mut self.ledger,
             );
@@ -214,62 +299,181 @@ impl ClassifierSystem {
         self.last = StepRecord {
             winner,
             bid,
+            payment: if self.learning { payment } else { 0.0 },
             effective_bid: self.store.ebid[winner],
             winner_strength: self.store.strength[winner],
             match_set_size: self.match_set.len(),
-            covered: false,
+            covered,
             fallback,
+            mutespec: false,
+            ga: false,
         };
         // 4. effector.
         self.store.action[winner]
     }
 
+    /// One covering event for this cycle's message; the new rows join M (they match it).
+    fn cover_now(&mut self, t: u64) {
+        let mut ctx = CoverCtx {
+            store: &mut self.store,
+            ga: &self.config.ga,
+            protect: self.config.auction.rule.protection(),
+            rng: &mut self.rng,
+            ledger: &mut self.ledger,
+            scratch: &mut self.cover_scratch,
+            t,
+        };
+        covering::cover(&self.config.covering, &mut ctx, &self.message);
+        self.counters.cover_events += 1;
+        for &r in &self.cover_scratch.created {
+            self.counters.covered_classifiers += 1;
+            let k = r as usize;
+            debug_assert!(self.store.matches(k, &self.message));
+            self.store.n_match[k] = 1;
+            self.store.last_match_t[k] = t;
+            // A replaced member of M (weak-match trigger) is already listed.
+            if !self.matched[k] {
+                self.matched[k] = true;
+                let at = self.match_set.partition_point(|&m| m < r);
+                self.match_set.insert(at, r);
+            }
+        }
+    }
+
     /// Environmental reinforcement of this cycle's winner (SCS `reinforcement`: S_w += reward;
-    /// a punishment is a negative reward). Wins rewarded (> 0) / punished (< 0) are counted
-    /// even when frozen; strength changes only when learning.
+    /// a punishment is a negative reward). Wins rewarded (> 0) / punished (< 0) and the sign of
+    /// the last reinforcement are recorded even when frozen; strength changes, ρ, payoff
+    /// variance, win history and Mutespec only when learning. The cover-effector ablation fires
+    /// on a punished win in either mode.
     pub fn reinforce(&mut self, reward: f64) {
         let w = self.winner;
-        if reward > 0.0 {
+        let sign = if reward > 0.0 {
             self.store.n_rew[w] += 1;
+            1
         } else if reward < 0.0 {
             self.store.n_pun[w] += 1;
-        }
+            -1
+        } else {
+            0
+        };
+        self.store.last_sign[w] = sign;
+        self.cycle_reward = reward;
         if self.learning {
             self.store.strength[w] += reward;
             self.ledger.rewards += reward;
             self.ledger
                 .floor(&mut self.store.strength[w], self.config.strength_min);
+            if !self.last.fallback {
+                self.learn_from_win(w, reward, sign);
+            }
+        }
+        if self.config.covering == Covering::CoverEffector && reward < 0.0 {
+            let t = self.counters.cycles;
+            let mut ctx = CoverCtx {
+                store: &mut self.store,
+                ga: &self.config.ga,
+                protect: self.config.auction.rule.protection(),
+                rng: &mut self.rng,
+                ledger: &mut self.ledger,
+                scratch: &mut self.cover_scratch,
+                t,
+            };
+            covering::cover_effector(&mut ctx, w, &self.message);
+            self.counters.cover_events += 1;
+            self.counters.covered_classifiers += 1;
         }
         self.last.winner_strength = self.store.strength[w];
+    }
+
+    /// The per-win bookkeeping of the strategies that need it.
+    fn learn_from_win(&mut self, w: usize, reward: f64, sign: i8) {
+        self.config.tax.record_win(&mut self.store, w, reward);
+        if let AuctionRule::VarianceSensitive { beta_v, .. } = self.config.auction.rule {
+            // DH-D: Var ← (1 − β_v)·Var + β_v·(payoff − B_w)², payoff = this cycle's reward.
+            let surprise = reward - self.last.bid;
+            let v = &mut self.store.variance[w];
+            *v = (1.0 - beta_v) * *v + beta_v * surprise * surprise;
+        }
+        if let Oscillation::Mutespec {
+            n_min,
+            theta,
+            repair,
+            ..
+        } = self.config.oscillation
+        {
+            self.store.push_history(w, &self.message, sign);
+            if oscillation::oscillates(&self.store, w, n_min, theta) {
+                oscillation::mutespec(
+                    &mut self.store,
+                    w,
+                    repair,
+                    &self.config.ga,
+                    self.config.auction.rule.protection(),
+                    &mut self.rng,
+                    self.counters.cycles,
+                    &mut self.ledger,
+                );
+                self.counters.mutespec_events += 1;
+                self.last.mutespec = true;
+            }
+        }
     }
 
     /// End of the major cycle: the GA trigger (when learning), then `advance`
     /// (oldwinner := winner).
     pub fn end_cycle(&mut self) {
         self.counters.cycles += 1;
+        let winner = (!self.last.fallback).then_some(self.winner);
+        self.recent
+            .record(&mut self.store, winner, self.cycle_reward > 0.0);
         if self.learning {
             self.counters.learning_cycles += 1;
-            if self.config.ga.trigger.fires(self.counters.learning_cycles) {
+            let t = self.counters.learning_cycles;
+            let fire = match &mut self.steady {
+                Some(detector) => detector.observe(
+                    t,
+                    &Observation {
+                        total_strength: self.ledger.expected_total(),
+                        mean_bid: self.cycle_mean_bid,
+                        winner_strength: self.store.strength[self.winner],
+                        receipt: self.cycle_reward + self.cycle_income,
+                        bid_ratio: self.cycle_bid_ratio,
+                    },
+                ),
+                None => self.config.ga.trigger.fires(t),
+            };
+            if fire {
                 self.run_ga();
             }
         }
         self.old_winner = self.winner;
     }
 
-    /// Force one GA call now.
+    /// Force one GA call now (the steady-state windows restart after it).
     pub fn run_ga(&mut self) {
         self.last_ga = self.config.ga.run(
             &mut self.store,
+            &self.match_set,
+            self.config.auction.rule.protection(),
             &mut self.rng,
             self.counters.cycles,
             &mut self.ledger,
             &mut self.ga_scratch,
         );
         self.counters.ga_calls += 1;
+        self.last.ga = true;
+        if let Some(detector) = &mut self.steady {
+            detector.ga_called(self.counters.learning_cycles);
+        }
+    }
+
+    /// The B14 detector's state after the last learning cycle (steady-state triggers only).
+    pub fn steady_state(&self) -> Option<&SteadyStateTrace> {
+        self.steady.as_ref().map(|d| d.trace())
     }
 
     /// Learning off = frozen (SPEC B9): no bid noise (deterministic argmax, ties to the lowest
-    /// index), no taxes, payments, rewards or GA.
+    /// index), no taxes, payments, rewards, GA or Mutespec. Covering stays active.
     pub fn set_learning(&mut self, on: bool) {
         self.learning = on;
     }
@@ -358,7 +562,20 @@ impl ClassifierSystem {
             postcard::from_bytes(bytes).map_err(|e| Error::Checkpoint(e.to_string()))?;
         sys.config.validate()?;
         sys.matched = vec![false; sys.store.len()];
+        for &k in &sys.match_set {
+            match sys.matched.get_mut(k as usize) {
+                Some(m) => *m = true,
+                None => return Err(Error::Checkpoint(format!("match set row {k} out of range"))),
+            }
+        }
         sys.match_set.reserve(sys.store.len());
+        if sys.message.len() != sys.store.words() {
+            return Err(Error::Checkpoint(format!(
+                "message buffer of {} words, conditions need {}",
+                sys.message.len(),
+                sys.store.words()
+            )));
+        }
         Ok(sys)
     }
 }

@@ -1,16 +1,60 @@
 //! The taxcollector (SPEC B10 step 2, SCS `taxcollector`):
 //! S_i <- S_i − Tax_life·S_i − Tax_bid·[i ∈ M]·S_i for every classifier.
+//!
+//! Enhanced taxation (B11), same place in the cycle:
+//! Tax_bid,i  = c_bt · (1 + κ_b · ρ_i) · S_i for i ∈ M, ρ_i ← (1 − λ_ρ)·ρ_i + λ_ρ·[r < 0] per win;
+//! Tax_life,i = c_lt · (1 + κ_l · min(1, idle_i / τ_idle)) · S_i for all i,
+//! idle_i = cycles since i last matched (since its birth if it never did).
+//! c_bt, c_lt are `bid_tax`, `life_tax`.
 
 use serde::{Deserialize, Serialize};
 
 use crate::ledger::Ledger;
+use crate::store::{ClassifierStore, NEVER};
 
-/// Which tax rule applies; the enhanced taxation of B11 becomes a further variant.
+/// Which tax rule applies.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TaxRule {
+    /// SCS: flat rates.
     #[default]
     Standard,
+    /// B11: error-prone bidders and idle classifiers pay more.
+    Enhanced {
+        #[serde(default = "default_kappa_b")]
+        kappa_b: f64,
+        #[serde(default = "default_lambda_rho")]
+        lambda_rho: f64,
+        #[serde(default = "default_kappa_l")]
+        kappa_l: f64,
+        #[serde(default = "default_tau_idle")]
+        tau_idle: f64,
+    },
+}
+
+fn default_kappa_b() -> f64 {
+    5.0
+}
+fn default_lambda_rho() -> f64 {
+    0.2
+}
+fn default_kappa_l() -> f64 {
+    9.0
+}
+fn default_tau_idle() -> f64 {
+    100.0
+}
+
+impl TaxRule {
+    /// B11 with the SPEC defaults (κ_b 5, λ_ρ 0.2, κ_l 9, τ_idle 100).
+    pub fn enhanced() -> Self {
+        TaxRule::Enhanced {
+            kappa_b: default_kappa_b(),
+            lambda_rho: default_lambda_rho(),
+            kappa_l: default_kappa_l(),
+            tau_idle: default_tau_idle(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -34,18 +78,77 @@ impl Default for TaxConfig {
 }
 
 impl TaxConfig {
-    /// Tax everybody; `matched[i]` is the SCS matchflag. Strengths end at or above `s_min`.
+    /// Tax everybody at cycle `t`; `matched[i]` is the SCS matchflag. Strengths end at or above
+    /// `s_min`.
     pub fn collect(
         &self,
-        strength: &mut [f64],
+        store: &mut ClassifierStore,
         matched: &[bool],
         match_set: &[u32],
+        t: u64,
         s_min: f64,
         ledger: &mut Ledger,
     ) {
         match self.rule {
-            TaxRule::Standard => self.standard(strength, matched, match_set, s_min, ledger),
+            TaxRule::Standard => {
+                self.standard(&mut store.strength, matched, match_set, s_min, ledger)
+            }
+            TaxRule::Enhanced {
+                kappa_b,
+                kappa_l,
+                tau_idle,
+                ..
+            } => self.enhanced(store, matched, t, s_min, ledger, kappa_b, kappa_l, tau_idle),
         }
+    }
+
+    /// After winner `w` was reinforced with `reward`: ρ_w ← (1 − λ_ρ)·ρ_w + λ_ρ·[r < 0] (B11).
+    pub fn record_win(&self, store: &mut ClassifierStore, w: usize, reward: f64) {
+        if let TaxRule::Enhanced { lambda_rho, .. } = self.rule {
+            let punished = if reward < 0.0 { 1.0 } else { 0.0 };
+            store.rho[w] = (1.0 - lambda_rho) * store.rho[w] + lambda_rho * punished;
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn enhanced(
+        &self,
+        store: &mut ClassifierStore,
+        matched: &[bool],
+        t: u64,
+        s_min: f64,
+        ledger: &mut Ledger,
+        kappa_b: f64,
+        kappa_l: f64,
+        tau_idle: f64,
+    ) {
+        let (c_lt, c_bt) = (self.life_tax, self.bid_tax);
+        let inv_tau = 1.0 / tau_idle;
+        let mut taxes = 0.0;
+        let mut floor = 0.0;
+        let rows = store
+            .strength
+            .iter_mut()
+            .zip(matched)
+            .zip(store.rho.iter().zip(&store.last_match_t))
+            .zip(&store.birth_t);
+        for (((s, &m), (&rho, &last)), &birth) in rows {
+            let since = if last == NEVER { birth } else { last };
+            let idle = t.saturating_sub(since) as f64;
+            let mut rate = c_lt * (1.0 + kappa_l * (idle * inv_tau).min(1.0));
+            if m {
+                rate += c_bt * (1.0 + kappa_b * rho);
+            }
+            let tax = rate * *s;
+            taxes += tax;
+            *s -= tax;
+            if *s < s_min {
+                floor += s_min - *s;
+                *s = s_min;
+            }
+        }
+        ledger.taxes += taxes;
+        ledger.floor_added += floor;
     }
 
     fn standard(

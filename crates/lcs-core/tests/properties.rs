@@ -1,5 +1,7 @@
 //! Property tests (case count from PROPTEST_CASES): matching, rule text, GA invariants, the
-//! strength ledger, determinism.
+//! strength ledger (under every strategy of B11-B18), determinism.
+
+mod common;
 
 use lcs_core::condition::{Condition, Symbol, parse_bits, word_mask};
 use lcs_core::ga::GaTrigger;
@@ -128,12 +130,16 @@ proptest! {
         period in 1u64..40,
         s_min in prop_oneof![Just(0.0f64), Just(0.1), Just(5.0)],
         rewards in prop::collection::vec(-3.0f64..3.0, 300),
+        strategy in 0usize..20,
     ) {
         let mut config = LcsConfig { condition_len: len, action_len: 3, population: 40, p_general: 0.4, strength_min: s_min, ..LcsConfig::default() };
         config.payment.bucket_brigade = bb;
         config.tax.life_tax = life_tax;
         config.tax.bid_tax = bid_tax;
         config.ga.trigger = GaTrigger::Period { period };
+        let strategies = common::strategies();
+        let (name, apply) = strategies[strategy % strategies.len()];
+        apply(&mut config);
         let mut lcs = ClassifierSystem::new(config, seed).unwrap();
         let words = len.div_ceil(64);
         let mut x = seed | 1;
@@ -151,8 +157,9 @@ proptest! {
             lcs.end_cycle();
             let total = lcs.total_strength();
             let expected = lcs.ledger().expected_total();
-            prop_assert!((total - expected).abs() <= 1e-9 * total.abs().max(1.0), "t {} total {} expected {}", t, total, expected);
-            prop_assert!(lcs.store().strengths().iter().all(|&s| s >= s_min));
+            prop_assert!((total - expected).abs() <= 1e-9 * total.abs().max(1.0), "{}: t {} total {} expected {}", name, t, total, expected);
+            prop_assert!(lcs.store().strengths().iter().all(|&s| s >= s_min), "{}: strength below the floor", name);
+            prop_assert_eq!(lcs.store().len(), 40);
         }
     }
 
