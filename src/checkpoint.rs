@@ -193,15 +193,21 @@ fn read(path: &Path) -> Result<Vec<u8>, Error> {
 
 fn decode(bytes: &[u8], path: Option<&Path>) -> Result<Experiment, Error> {
     let (header, payload) = read_envelope(bytes).map_err(|m| checkpoint_error(path, m))?;
-    postcard::from_bytes(payload).map_err(|e| {
+    let undecodable = |why: String| {
         checkpoint_error(
             path,
             format!(
-                "the payload (format version {}, dlcs {}) does not decode: {e}",
+                "the payload (format version {}, dlcs {}) does not decode: {why}",
                 header.format_version, header.crate_version
             ),
         )
-    })
+    };
+    // The payload must be consumed exactly: leftover bytes mean the layout changed.
+    let (exp, rest) = postcard::take_from_bytes(payload).map_err(|e| undecodable(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(undecodable(format!("{} bytes left over", rest.len())));
+    }
+    Ok(exp)
 }
 
 /// Write `bytes` to `path` atomically: temporary file in the same directory, sync, rename,
@@ -212,9 +218,12 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".ckpt-")
-        .suffix(".tmp")
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".ckpt-").suffix(".tmp");
+    // A checkpoint is an ordinary data file (tempfile would leave it 0600).
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    let mut tmp = builder
         .tempfile_in(dir)
         .map_err(|e| fail("cannot create a temporary file beside it", e))?;
     tmp.write_all(bytes)
@@ -284,9 +293,8 @@ pub fn list(dir: impl AsRef<Path>) -> Result<Vec<(u64, PathBuf)>, Error> {
     };
     let mut found = Vec::new();
     for entry in entries {
-        let entry = entry.map_err(|e| {
-            checkpoint_error(Some(dir), format!("cannot list the directory: {e}"))
-        })?;
+        let entry = entry
+            .map_err(|e| checkpoint_error(Some(dir), format!("cannot list the directory: {e}")))?;
         let name = entry.file_name();
         let n = name
             .to_str()
@@ -310,7 +318,11 @@ pub fn latest(dir: impl AsRef<Path>) -> Result<Option<PathBuf>, Error> {
 
 /// Save `exp` into `dir` as `ckpt-<iterations>.dlcs` (creating `dir`), then delete the oldest
 /// rotated checkpoints so that `keep >= 1` remain. Returns the path written.
-pub fn save_rotating(exp: &Experiment, dir: impl AsRef<Path>, keep: usize) -> Result<PathBuf, Error> {
+pub fn save_rotating(
+    exp: &Experiment,
+    dir: impl AsRef<Path>,
+    keep: usize,
+) -> Result<PathBuf, Error> {
     let dir = dir.as_ref();
     if keep == 0 {
         return Err(Error::config(
@@ -318,9 +330,8 @@ pub fn save_rotating(exp: &Experiment, dir: impl AsRef<Path>, keep: usize) -> Re
             "0: expected at least 1 checkpoint to keep",
         ));
     }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        checkpoint_error(Some(dir), format!("cannot create the directory: {e}"))
-    })?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| checkpoint_error(Some(dir), format!("cannot create the directory: {e}")))?;
     let path = dir.join(rotation_name(exp.iterations()));
     exp.save(&path)?;
     let all = list(dir)?;
@@ -365,7 +376,10 @@ mod tests {
             for flip in [0x01u8, 0x80, 0xff] {
                 let mut bad = bytes.clone();
                 bad[i] ^= flip;
-                assert!(read_envelope(&bad).is_err(), "byte {i} ^ {flip:#x} went unnoticed");
+                assert!(
+                    read_envelope(&bad).is_err(),
+                    "byte {i} ^ {flip:#x} went unnoticed"
+                );
             }
         }
         for n in 0..bytes.len() {
