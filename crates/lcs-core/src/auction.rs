@@ -188,7 +188,7 @@ impl AuctionConfig {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
                 let sigma = self.bid_sigma;
-                self.select(store, match_set, rng, noisy, false, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
                     let spec = f64::from(st.specificity[k]);
                     let s = st.strength[k];
                     let bid = self.cbid * (b1 + b2 * spec) * s;
@@ -196,31 +196,33 @@ impl AuctionConfig {
                 })
             }
             AuctionRule::Specificity => {
-                self.select(store, match_set, rng, noisy, false, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     (bid, bid, self.bid_sigma)
                 })
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
-                self.select(store, match_set, rng, noisy, false, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
                     let bid = self.cbid * st.strength[k];
                     let br = (f64::from(st.specificity[k]) * inv_len).max(br_min);
                     (bid, bid * br.powf(power), self.bid_sigma)
                 })
             }
-            AuctionRule::Necessity => self.select(store, match_set, rng, noisy, true, |st, k| {
-                let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
-                (bid, bid, self.bid_sigma)
-            }),
+            AuctionRule::Necessity => {
+                self.select::<false, true, _>(store, match_set, rng, noisy, |st, k| {
+                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
+                    (bid, bid, self.bid_sigma)
+                })
+            }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => {
-                self.select(store, match_set, rng, noisy, false, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     (bid, bid, beta_sigma * st.variance[k].sqrt())
                 })
             }
             AuctionRule::SubsetPriority { theta, .. } => {
                 let threshold = theta * mean_strength(store, match_set);
-                self.select(store, match_set, rng, noisy, false, |st, k| {
+                self.select::<true, false, _>(store, match_set, rng, noisy, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     if dominated(st, match_set, k, threshold) {
                         // Dropped before the auction: it does not bid.
@@ -233,17 +235,17 @@ impl AuctionConfig {
         }
     }
 
-    /// The shared auction loop: `price(store, k)` gives (B_k, deterministic EB_k, noise σ_k);
-    /// an EB of NaN means "not in the auction" (stored as 0). With `necessity` the winner pays
-    /// min(B_w, largest B of the others).
+    /// The shared auction loop: `price(store, k)` gives (B_k, deterministic EB_k, noise σ_k).
+    /// With `FILTER` an EB of NaN means "not in the auction" (stored as 0); with `NECESSITY` the
+    /// winner pays min(B_w, largest B of the others). Both are compile-time, so the standard
+    /// rule's loop carries neither test.
     #[inline(always)]
-    fn select<F>(
+    fn select<const FILTER: bool, const NECESSITY: bool, F>(
         &self,
         store: &mut ClassifierStore,
         match_set: &[u32],
         rng: &mut Rng,
         noisy: bool,
-        necessity: bool,
         price: F,
     ) -> Option<Outcome>
     where
@@ -258,7 +260,7 @@ impl AuctionConfig {
             let k = k as usize;
             let (bid, mut ebid, sigma) = price(store, k);
             store.bid[k] = bid;
-            if ebid.is_nan() {
+            if FILTER && ebid.is_nan() {
                 store.ebid[k] = 0.0;
                 continue;
             }
@@ -270,7 +272,7 @@ impl AuctionConfig {
                 best_eb = ebid;
                 best = Some(k);
             }
-            if necessity {
+            if NECESSITY {
                 if bid > top_b {
                     second_b = top_b;
                     (top_b, top_k) = (bid, k);
@@ -281,7 +283,7 @@ impl AuctionConfig {
         }
         best.map(|w| {
             let bid = store.bid[w];
-            let payment = if necessity {
+            let payment = if NECESSITY {
                 let others = if top_k == w { second_b } else { top_b };
                 if others.is_finite() {
                     bid.min(others)
