@@ -3,8 +3,9 @@
 //! ```text
 //! cargo run --release --bin dlcs-rs -- [--config FILE.toml|FILE.json] [--seed N] [--iterations N]
 //! ```
-//! Prints `{"seed", "iterations", "summary", "curves": {column: [...]}}`. The Python test suite uses
-//! it to check that a run gives the same numbers from Rust as from Python.
+//! Prints `{"seed", "iterations", "summary", "curves": {column: [...]}}` (with `--timing` only
+//! `{"iterations", "run_seconds"}`). The Python test suite uses it to check that a run gives the
+//! same numbers from Rust as from Python; `benches/python_vs_rust.py` uses it for speed.
 
 use std::process::ExitCode;
 
@@ -24,6 +25,7 @@ fn run() -> Result<(), String> {
     let mut config = ExperimentConfig::default();
     let mut seed = 0u64;
     let mut iterations: Option<u64> = None;
+    let mut timing_only = false;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().ok_or(format!("{name}: expected a value"));
@@ -41,18 +43,25 @@ fn run() -> Result<(), String> {
                 iterations =
                     Some(v.parse().map_err(|_| format!("--iterations {v}: expected an unsigned integer"))?);
             }
+            "--timing" => timing_only = true,
             "-h" | "--help" => {
-                println!("usage: dlcs-rs [--config FILE.toml|FILE.json] [--seed N] [--iterations N]");
+                println!("usage: dlcs-rs [--config FILE.toml|FILE.json] [--seed N] [--iterations N] [--timing]");
                 return Ok(());
             }
             other => return Err(format!("unknown argument '{other}' (see --help)")),
         }
     }
     let mut exp = Experiment::new(config, seed).map_err(|e| e.to_string())?;
+    let t0 = std::time::Instant::now();
     let ran = match iterations {
         Some(n) => exp.run(n),
         None => exp.run_to_end(),
     };
+    let run_seconds = t0.elapsed().as_secs_f64();
+    if timing_only {
+        println!("{}", serde_json::json!({ "iterations": ran, "run_seconds": run_seconds }));
+        return Ok(());
+    }
     let c = exp.curves();
     let out = serde_json::json!({
         "seed": seed,
