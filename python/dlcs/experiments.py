@@ -483,6 +483,7 @@ class Study:
         self.progress = progress
         self.executed = 0  # runs computed (not read from the cache) by this Study
         self._configs: dict[str, tuple[str, ExperimentConfig]] = {}
+        self._folders: dict[str, Path] = {}
         self._pool: ProcessPoolExecutor | None = None
 
     # -- context management: one worker pool for all configurations --------------------------
@@ -496,6 +497,15 @@ class Study:
         if self._pool is not None:
             self._pool.shutdown()
             self._pool = None
+
+    def pool(self) -> ProcessPoolExecutor | None:
+        """The study's worker processes (``None`` with ``jobs=1``), started on first use."""
+        if self.jobs == 1:
+            return None
+        if self._pool is None:
+            # spawn, not fork: polars' thread pool does not survive a fork (see runners).
+            self._pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"))
+        return self._pool
 
     @property
     def phase_length(self) -> int:
@@ -533,8 +543,11 @@ class Study:
         return result
 
     def folder(self, name: str) -> Path:
-        resolved, cfg = self.config(name)
-        return self.out / "runs" / f"{resolved}-{config_hash(cfg)}"
+        """``<out>/runs/<concrete name>-<config hash>``."""
+        if name not in self._folders:
+            resolved, cfg = self.config(name)
+            self._folders[name] = self.out / "runs" / f"{resolved}-{config_hash(cfg)}"
+        return self._folders[name]
 
     # -- runs -------------------------------------------------------------------------------
     def cached(self, name: str, seed: int) -> bool:
@@ -565,11 +578,10 @@ class Study:
                 self._store(key, cfg, folders[key], run_one(cfg.to_json(), key[1]))
                 bar.update()
         else:
-            if self._pool is None:
-                # spawn, not fork: polars' thread pool does not survive a fork (see runners).
-                self._pool = ProcessPoolExecutor(self.jobs, mp_context=multiprocessing.get_context("spawn"))
+            pool = self.pool()
+            assert pool is not None
             futures: dict[Future[RunResult], tuple[str, int]] = {
-                self._pool.submit(run_one, cfg.to_json(), key[1]): key for key, cfg in todo.items()
+                pool.submit(run_one, cfg.to_json(), key[1]): key for key, cfg in todo.items()
             }
             for fut in as_completed(futures):
                 key = futures[fut]

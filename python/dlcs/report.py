@@ -9,6 +9,7 @@ The HTML has no external resources besides the PNGs in ``<out>/figures/``.
 
 from __future__ import annotations
 
+import hashlib
 import html
 import math
 import time
@@ -470,61 +471,143 @@ class Renderer:
         write_text(out.data.write_csv(), self.out / "tables" / f"{slug}.csv")
         return out
 
-    def figure(self, spec: Figure) -> FigureOut:
-        path = self.out / "figures" / f"{item_slug(spec.id)}.png"
-        title = f"{spec.id}: {spec.title}"
-        note = ""
-        k = spec.kind
-        if k == "curves":
-            rs = self.runs(spec.configs[0])
-            panels = [(c.label, c.phase, [c.metric]) for c in TABLE_CURVES]
-            plot_curves(rs.curves, path, panels=panels,
-                        title=f"{spec.id}: cumulative performance of {rs.label}, mean ± SD over {len(rs.seeds)} runs")
-        elif k == "basic_coord":
-            rs = self.runs(spec.configs[0])
-            plot_curves(rs.curves, path, panels=[(c.label, c.phase, [c.metric]) for c in (BASIC, COORD)],
-                        title=f"{spec.id}: P_basic and P_coord of {rs.label}, mean ± SD over {len(rs.seeds)} runs")
-        elif k == "compare":
-            plot_compare([self.runs(c) for c in spec.configs], [CURVES[spec.measure]], path, title)
-        elif k == "before_after":
-            plot_compare([self.runs(c) for c in spec.configs], ALL_CURVES, path, title)
-        elif k == "global_bars":
-            plot_global_bars([self.runs(c) for c in spec.configs], path, title)
-        elif k == "criterion":
-            plot_criterion([self.runs(c) for c in spec.configs], self.runs("S0"), self.study.phase_length,
-                           path, title)
-        elif k == "trajectory":
-            assert spec.seed is not None
-            rs = self.runs(spec.configs[0], [spec.seed])
-            plot_trajectory(rs.trajectory, self.layout(), path,
-                            title=f"{spec.id}: {rs.label}, first {rs.trajectory.height} phase-C iterations "
-                                  f"(scenario {spec.seed})")
-        elif k in ("steady_state", "ga_intervals"):
-            assert spec.seed is not None
-            rs = self.runs(spec.configs[0])
-            data = _steady_state_data(rs, spec.lcs, spec.seed)
-            if data is None:
-                plot_ga_calls_per_phase(rs, spec.lcs, spec.seed, path, f"{title}: GA calls per phase")
-                note = ("The core does not expose per-iteration steady-state traces or GA call times yet "
-                        "(docs/requests.md); shown instead: GA calls of this LCS per phase.")
-            elif k == "steady_state":
-                trace, ga = data
-                trig = rs.config.lcs.__dict__[spec.lcs].ga.trigger
-                plot_steady_state(trace, ga, (trig.get("eps_strength", 0.01), trig.get("eps_bid", 0.05)), path, title)
-            else:
-                plot_ga_intervals(data[1], path, title)
-        else:
-            raise ValueError(f"{spec.id}: unknown figure kind {k!r}")
-        return FigureOut(spec, path, note)
+    def figure_inputs(self, spec: Figure) -> FigureInputs:
+        """Everything drawing ``spec`` needs, slimmed to the curves it reads (it is pickled to a
+        worker process)."""
+        seeds = [spec.seed] if spec.kind == "trajectory" and spec.seed is not None else None
+        names = list(spec.configs) + (["S0"] if spec.kind == "criterion" else [])
+        sets = {n: _slim(self.runs(n, seeds), keep_trajectory=spec.kind == "trajectory") for n in names}
+        return FigureInputs(spec, sets, self.study.phase_length,
+                            self.layout() if spec.kind == "trajectory" else None,
+                            self.out / "figures" / f"{item_slug(spec.id)}.png")
 
-    def experiment(self, exp: ExperimentDef) -> ExperimentOut:
+    def figures(self, specs: Sequence[Figure]) -> list[FigureOut]:
+        """Draw figures (in the study's worker processes), skipping those whose PNG was drawn
+        from the same runs by the same code."""
+        inputs = [self.figure_inputs(f) for f in specs]
+        outs: dict[str, FigureOut] = {}
+        todo = []
+        for inp in inputs:
+            key_file = inp.path.with_suffix(".key")
+            if inp.path.exists() and key_file.exists() and key_file.read_text() == inp.key():
+                outs[inp.spec.id] = FigureOut(inp.spec, inp.path, _cached_note(inp))
+            else:
+                todo.append(inp)
+        pool = self.study.pool() if len(todo) > 1 else None
+        if pool is None:
+            done = [draw_figure(inp) for inp in todo]
+        else:
+            done = list(pool.map(draw_figure, todo, chunksize=max(1, len(todo) // (8 * self.study.jobs))))
+        for inp, fig in zip(todo, done):
+            write_text(inp.key(), inp.path.with_suffix(".key"))
+            outs[inp.spec.id] = fig
+        return [outs[f.id] for f in specs]
+
+    def experiment(self, exp: ExperimentDef, figures: bool = True) -> ExperimentOut:
+        """Tables and (unless ``figures=False``: the caller draws them in one batch) figures."""
         self.study.prefetch(experiment_requests(exp, self.study))
         out = ExperimentOut(exp)
         for name in exp.configs():
             out.labels[name] = self.runs(name).label
         out.tables = [self.table(t) for t in exp.tables]
-        out.figures = [self.figure(f) for f in exp.figures]
+        if figures:
+            out.figures = self.figures(exp.figures)
         return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Drawing one figure (a top-level function: it runs in worker processes)
+# ---------------------------------------------------------------------------------------------
+
+_SOURCES = tuple(Path(__file__).with_name(n) for n in ("report.py", "plots.py", "analysis.py"))
+
+
+@dataclass
+class FigureInputs:
+    spec: Figure
+    sets: dict[str, RunSet]
+    phase_length: int
+    layout: dict[str, Any] | None
+    path: Path
+
+    def key(self) -> str:
+        """Identifies what the PNG shows: the spec, the runs (folder = config hash, seeds) and the
+        drawing code."""
+        h = hashlib.sha256(repr(self.spec).encode())
+        for name, rs in sorted(self.sets.items()):
+            h.update(f"{name}:{rs.folder.name}:{rs.seeds}:{rs.label}".encode())
+        h.update(str(self.phase_length).encode())
+        for src in _SOURCES:
+            h.update(src.read_bytes())
+        return h.hexdigest()
+
+
+def _slim(rs: RunSet, keep_trajectory: bool) -> RunSet:
+    keep = pl.struct("phase", "metric").is_in([{"phase": c.phase, "metric": c.metric} for c in ALL_CURVES])
+    return RunSet(
+        name=rs.name, resolved=rs.resolved, config=rs.config, folder=rs.folder, seeds=rs.seeds,
+        curves=rs.curves.filter(keep), summary=rs.summary, events=rs.events,
+        trajectory=rs.trajectory if keep_trajectory else rs.trajectory.clear(),
+    )
+
+
+STEADY_STATE_NOTE = ("The core does not expose per-iteration steady-state traces or GA call times yet "
+                     "(see docs/requests.md); shown instead: the GA calls of this LCS per phase.")
+
+
+def _cached_note(inp: FigureInputs) -> str:
+    if inp.spec.kind in ("steady_state", "ga_intervals") and not _core_has_traces():
+        return STEADY_STATE_NOTE
+    return ""
+
+
+def _core_has_traces() -> bool:
+    from . import _core
+
+    return hasattr(_core.Experiment, "steady_state_trace") and hasattr(_core.Experiment, "ga_trace")
+
+
+def draw_figure(inp: FigureInputs) -> FigureOut:
+    spec, sets, path = inp.spec, inp.sets, inp.path
+    title = f"{spec.id}: {spec.title}"
+    note = ""
+    k = spec.kind
+    first = sets[spec.configs[0]]
+    if k == "curves":
+        panels = [(c.label, c.phase, [c.metric]) for c in TABLE_CURVES]
+        plot_curves(first.curves, path, panels=panels,
+                    title=f"{spec.id}: cumulative performance of {first.label}, mean ± SD over {len(first.seeds)} runs")
+    elif k == "basic_coord":
+        plot_curves(first.curves, path, panels=[(c.label, c.phase, [c.metric]) for c in (BASIC, COORD)],
+                    title=f"{spec.id}: P_basic and P_coord of {first.label}, mean ± SD over {len(first.seeds)} runs")
+    elif k == "compare":
+        plot_compare([sets[c] for c in spec.configs], [CURVES[spec.measure]], path, title)
+    elif k == "before_after":
+        plot_compare([sets[c] for c in spec.configs], ALL_CURVES, path, title)
+    elif k == "global_bars":
+        plot_global_bars([sets[c] for c in spec.configs], path, title)
+    elif k == "criterion":
+        plot_criterion([sets[c] for c in spec.configs], sets["S0"], inp.phase_length, path, title)
+    elif k == "trajectory":
+        assert inp.layout is not None
+        plot_trajectory(first.trajectory, inp.layout, path,
+                        title=f"{spec.id}: {first.label}, first {first.trajectory.height} phase-C iterations "
+                              f"(scenario {spec.seed})")
+    elif k in ("steady_state", "ga_intervals"):
+        assert spec.seed is not None
+        data = _steady_state_data(first, spec.lcs, spec.seed)
+        if data is None:
+            plot_ga_calls_per_phase(first, spec.lcs, spec.seed, path, f"{title}: GA calls per phase")
+            note = STEADY_STATE_NOTE
+        elif k == "steady_state":
+            trace, ga = data
+            trig = getattr(first.config.lcs, spec.lcs).ga.trigger
+            plot_steady_state(trace, ga, (trig.get("eps_strength", 0.01), trig.get("eps_bid", 0.05)), path, title)
+        else:
+            plot_ga_intervals(data[1], path, title)
+    else:
+        raise ValueError(f"{spec.id}: unknown figure kind {k!r}")
+    return FigureOut(spec, path, note)
 
 
 def run_experiment(name: str, study: Study, out: str | Path | None = None) -> ExperimentOut:
@@ -652,7 +735,11 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
     chosen = [EXPERIMENTS[n] for n in (names or EXPERIMENTS)]
     requests = [r for e in chosen for r in experiment_requests(e, study)]
     study.prefetch(requests)  # every run at once, in parallel, selections in order of depth
-    results = [renderer.experiment(e) for e in chosen]
+    results = [renderer.experiment(e, figures=False) for e in chosen]
+    # All figures in one batch, so that every worker process stays busy.
+    drawn = iter(renderer.figures([f for e in chosen for f in e.figures]))
+    for r in results:
+        r.figures = [next(drawn) for _ in r.spec.figures]
     effects = enhancement_effects(renderer)
     registry = study.registry
     selections = {n: renderer.runs(n).resolved for n, s in registry.items() if isinstance(s, Selection)}
