@@ -26,6 +26,7 @@ class GaConfig:
     p_cross: float = 1.0
     p_mut: float = 0.02
     proportion_select: float = 0.2
+    scope: dict[str, Any] = field(default_factory=lambda: {'kind': 'population'})
     trigger: dict[str, Any] = field(default_factory=lambda: {'kind': 'period', 'period': 100})
 
 
@@ -51,6 +52,7 @@ class LcsConfig(ConfigMixin):
     ga: GaConfig = field(default_factory=GaConfig)
     initial_rules: list[Any] = field(default_factory=lambda: [])
     initial_strength: float = 10.0
+    oscillation: dict[str, Any] = field(default_factory=lambda: {'kind': 'off'})
     p_general: float = 0.2
     payment: PaymentConfig = field(default_factory=PaymentConfig)
     population: int = 100
@@ -107,6 +109,7 @@ class ExperimentLcsConfig:
 @dataclass
 class RecordingConfig:
     curve_stride: int = 10
+    max_points_per_phase: int = 1000
     trajectory: bool = True
     trajectory_iterations: int = 300
     window: int = 500
