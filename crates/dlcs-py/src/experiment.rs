@@ -238,6 +238,38 @@ impl PyExperiment {
         let exp = self.lock()?;
         crate::results::rules_dict(py, exp.controller().lcs(id))
     }
+
+    /// The B14 steady-state detector of one LCS as of its last learning cycle (None unless its
+    /// `ga.trigger` is `steady_state*`): what Appendix B plots, read by stepping the run.
+    fn steady_state<'py>(&self, py: Python<'py>, lcs: &str) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let id = LcsId::from_name(lcs).ok_or_else(|| {
+            config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
+        })?;
+        let exp = self.lock()?;
+        let Some(tr) = exp.controller().lcs(id).steady_state() else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("t", tr.t)?;
+        d.set_item("delta_strength", tr.delta_strength)?;
+        d.set_item("delta_bid", tr.delta_bid)?;
+        d.set_item("winner_mean_strength", tr.winner_mean_strength)?;
+        d.set_item("s_ss", tr.s_ss)?;
+        d.set_item("steady", tr.steady)?;
+        d.set_item("ga_called", tr.ga_called)?;
+        d.set_item("forced", tr.forced)?;
+        d.set_item("last_ga_t", tr.last_ga_t)?;
+        d.set_item("since_ga", tr.since_ga)?;
+        Ok(Some(d))
+    }
+
+    /// GA calls of one LCS so far (all phases).
+    fn ga_calls(&self, lcs: &str) -> PyResult<u64> {
+        let id = LcsId::from_name(lcs).ok_or_else(|| {
+            config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
+        })?;
+        Ok(self.lock()?.controller().lcs(id).counters().ga_calls)
+    }
 }
 
 /// The newest rotated checkpoint (`ckpt-<n>.dlcs`) in `directory`, or None.
