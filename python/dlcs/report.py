@@ -21,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 import numpy as np  # noqa: E402
 import polars as pl  # noqa: E402
 
@@ -224,23 +225,36 @@ def table_events(spec: Table, sets: dict[str, RunSet]) -> TableOut:
                     "Covering events and SCS fallbacks (no classifier matched) per run, summed over all phases.")
 
 
-def table_ga(spec: Table, sets: dict[str, RunSet], phase_length: int) -> TableOut:
+def ga_intervals(record: pl.DataFrame, lcs: str) -> np.ndarray:
+    """Iterations between consecutive GA calls of one LCS in its learning phase (the first
+    interval counts from the phase start)."""
+    t = record.filter((pl.col("lcs") == lcs) & pl.col("ga_called"))["t"].to_numpy()
+    return np.diff(np.concatenate([[0], np.sort(t)])).astype(float)
+
+
+def table_ga(spec: Table, records: dict[str, list[pl.DataFrame]]) -> TableOut:
+    """GA calls per LCS in its learning phase and the intervals between them (Appendix B)."""
     rows, disp = [], []
-    for name in spec.configs:
-        ev = sets[name].events
+    for name, per_run in records.items():
         for lcs in LCS_NAMES:
-            calls = ev.filter(pl.col("phase") == LEARNING_PHASE[lcs]).sort("seed")[f"ga_calls_{lcs}"].to_numpy()
-            calls = calls.astype(float)
-            interval = np.where(calls > 0, phase_length / np.maximum(calls, 1), np.nan)
+            calls = np.array([r.filter((pl.col("lcs") == lcs) & pl.col("ga_called")).height for r in per_run], float)
+            means = np.array([np.mean(iv) if (iv := ga_intervals(r, lcs)).size else np.nan for r in per_run])
+            pooled = np.concatenate([ga_intervals(r, lcs) for r in per_run])
             cm, cs = mean_sd(calls)
-            im, isd = mean_sd(interval[~np.isnan(interval)]) if np.any(~np.isnan(interval)) else (math.nan, math.nan)
-            rows.append({"config": name, "lcs": lcs, "phase": LEARNING_PHASE[lcs], "ga_calls_mean": cm,
-                         "ga_calls_sd": cs, "interval_mean": im, "interval_sd": isd})
-            disp.append({"config": sets[name].label, "LCS": lcs.upper(), "learning phase": LEARNING_PHASE[lcs],
-                         "GA calls": _pm(cm, cs, 1), "mean interval (iterations)": _pm(im, isd, 1)})
+            im, isd = mean_sd(pooled) if pooled.size else (math.nan, math.nan)
+            rows.append({"config": name, "lcs": lcs, "phase": LEARNING_PHASE[lcs], "runs": len(per_run),
+                         "ga_calls_mean": cm, "ga_calls_sd": cs, "interval_mean": im, "interval_sd": isd,
+                         "interval_min": float(pooled.min()) if pooled.size else math.nan,
+                         "interval_max": float(pooled.max()) if pooled.size else math.nan,
+                         "per_run_mean_interval_sd": mean_sd(means[~np.isnan(means)])[1] if np.any(~np.isnan(means)) else math.nan})
+            disp.append({"config": name, "LCS": lcs.upper(), "learning phase": LEARNING_PHASE[lcs],
+                         "GA calls": _pm(cm, cs, 1), "interval (iterations)": _pm(im, isd, 1),
+                         "min - max": f"{rows[-1]['interval_min']:.0f} - {rows[-1]['interval_max']:.0f}"
+                         if pooled.size else "-"})
+    runs = max(len(v) for v in records.values())
     return TableOut(spec, pl.DataFrame(rows), pl.DataFrame(disp),
-                    "GA calls of each LCS in its learning phase per run; mean interval = phase length / calls "
-                    "per run (mean ± SD over runs).")
+                    f"GA calls of each LCS in its learning phase, mean ± SD over {runs} runs; intervals between "
+                    "consecutive calls pooled over the runs (the first counted from the phase start).")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -348,60 +362,44 @@ def plot_criterion(sets: Sequence[RunSet], s0: RunSet, phase_length: int, path: 
     return _save(fig, path)
 
 
-def plot_ga_calls_per_phase(rs: RunSet, lcs: str, seed: int, path: Path, title: str) -> Path:
-    """Fallback for Appendix B when the core exposes no per-iteration steady-state trace: the GA
-    calls of one LCS per phase, run ``seed`` next to the mean ± SD over runs."""
-    ev = rs.events
-    phases = ["A1", "A2", "A3", "B1", "B2", "C"]
-    col = f"ga_calls_{lcs}"
-    stats_ = ev.group_by("phase").agg(pl.col(col).mean().alias("m"), pl.col(col).std().fill_null(0).alias("s"))
-    one = ev.filter(pl.col("seed") == seed)
-    fig, ax = plt.subplots(figsize=(6.0, 3.6))
-    x = np.arange(len(phases))
-    m = [stats_.filter(pl.col("phase") == p)["m"].sum() for p in phases]
-    s = [stats_.filter(pl.col("phase") == p)["s"].sum() for p in phases]
-    v = [one.filter(pl.col("phase") == p)[col].sum() for p in phases]
-    ax.bar(x - 0.2, m, 0.4, yerr=s, capsize=4, color="#1f77b4", label=f"mean ± SD over {ev['seed'].n_unique()} runs")
-    ax.bar(x + 0.2, v, 0.4, color="#ff7f0e", label=f"run {seed}")
-    ax.set_xticks(x, phases)
-    ax.set_ylabel("GA calls")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, axis="y")
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
-
-
-def plot_steady_state(trace: pl.DataFrame, ga: np.ndarray, thresholds: tuple[float, float], path: Path,
-                      title: str) -> Path:
-    """δ_S and δ_B with their thresholds ε_S, ε_B and a marker at each GA call (B14, App. B)."""
-    fig, ax = plt.subplots(figsize=(8.0, 3.8))
-    t = trace["t"].to_numpy()
-    ax.plot(t, trace["delta_s"].to_numpy(), color="#1f77b4", lw=1.0, label="δ_S (strength)")
-    ax.plot(t, trace["delta_b"].to_numpy(), color="#ff7f0e", lw=1.0, label="δ_B (bid)")
-    ax.axhline(thresholds[0], color="#1f77b4", ls="--", lw=0.9, label=f"ε_S = {thresholds[0]}")
-    ax.axhline(thresholds[1], color="#ff7f0e", ls="--", lw=0.9, label=f"ε_B = {thresholds[1]}")
+def plot_steady_state(record: pl.DataFrame, thresholds: tuple[float, float], path: Path, title: str) -> Path:
+    """δ_S and δ_B of one LCS over its learning iterations, the thresholds ε_S, ε_B, the
+    iterations flagged steady and a mark at each GA call (B14, Figs B.1, B.3, ...)."""
+    fig, ax = plt.subplots(figsize=(8.4, 3.9))
+    t = record["t"].to_numpy()
+    ax.plot(t, record["delta_s"].to_numpy(), color="#1f77b4", lw=0.8, label="δ_S (total strength)")
+    ax.plot(t, record["delta_b"].to_numpy(), color="#ff7f0e", lw=0.8, alpha=0.85, label="δ_B (mean bid in M)")
+    for eps, colour, name in ((thresholds[0], "#1f77b4", "ε_S"), (thresholds[1], "#ff7f0e", "ε_B")):
+        if not math.isnan(eps):
+            ax.axhline(eps, color=colour, ls="--", lw=1.2, label=f"{name} = {eps:g}")
+    steady = record.filter(pl.col("steady"))["t"].to_numpy()
+    ax.scatter(steady, np.full(steady.size, 1.5e-4), marker="|", color="black", s=30,
+               label=f"steady ({steady.size} iterations)")
+    ga = record.filter(pl.col("ga_called"))["t"].to_numpy()
     for g in ga:
-        ax.axvline(g, color="#2ca02c", lw=0.6, alpha=0.6)
-    ax.plot([], [], color="#2ca02c", lw=1, label=f"GA call ({len(ga)})")
-    ax.set_yscale("symlog", linthresh=1e-3)
-    ax.set_xlabel("learning iteration")
-    ax.set_ylabel("relative change")
+        ax.axvline(g, color="#2ca02c", lw=0.9, alpha=0.7)
+    ax.plot([], [], color="#2ca02c", lw=1.2, label=f"GA call ({ga.size})")
+    ax.set_yscale("log")
+    ax.set_ylim(1e-4, 10)
+    ax.set_xlim(0, max(1, int(t.max()) if t.size else 1))
+    ax.set_xlabel("learning iteration in the phase")
+    ax.set_ylabel("relative change over W iterations")
     ax.legend(fontsize=7, ncol=3, loc="upper right")
-    ax.grid(alpha=0.3)
+    ax.grid(alpha=0.3, which="both", axis="y")
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
 
-def plot_ga_intervals(ga: np.ndarray, path: Path, title: str) -> Path:
+def plot_ga_intervals(intervals: np.ndarray, path: Path, title: str) -> Path:
+    """One bar per GA call: the iterations since the previous call (Figs B.2, B.4, ...)."""
     fig, ax = plt.subplots(figsize=(7.0, 3.4))
-    intervals = np.diff(np.concatenate([[0], np.sort(ga)]))
     ax.bar(np.arange(1, len(intervals) + 1), intervals, color="#2ca02c", edgecolor="black", lw=0.4)
     if len(intervals):
         ax.axhline(float(np.mean(intervals)), color="black", ls="--", lw=1,
                    label=f"mean {np.mean(intervals):.1f} ± {np.std(intervals, ddof=1) if len(intervals) > 1 else 0:.1f}")
         ax.legend(fontsize=8)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("GA call")
     ax.set_ylabel("iterations since the previous call")
     ax.grid(alpha=0.3, axis="y")
@@ -410,17 +408,39 @@ def plot_ga_intervals(ga: np.ndarray, path: Path, title: str) -> Path:
     return _save(fig, path)
 
 
-def _steady_state_data(rs: RunSet, lcs: str, seed: int) -> tuple[pl.DataFrame, np.ndarray] | None:
-    """Per-iteration steady-state trace and GA call iterations of one LCS, if the core exposes them."""
-    from .experiment import Experiment
+STEADY_STATE_COLUMNS = {"lcs": pl.String, "phase": pl.String, "t": pl.Int64, "delta_s": pl.Float64,
+                        "delta_b": pl.Float64, "steady": pl.Boolean, "ga_called": pl.Boolean}
 
-    exp = Experiment(rs.config, seed=seed)
-    if not (hasattr(exp, "steady_state_trace") and hasattr(exp, "ga_trace")):
-        return None
-    exp.run(progress=False)
-    trace = exp.steady_state_trace(lcs)
-    ga = exp.ga_trace(lcs)
-    return trace, np.asarray(ga)
+
+def record_steady_state(config_json: str, seed: int) -> pl.DataFrame:
+    """Appendix B record of one run: per learning iteration of the LCS that learns in the phase,
+    its steady-state indicators δ_S, δ_B and flag (B14; NaN and False when its GA trigger is not
+    the steady-state one) and whether it called the GA. The run is stepped one iteration at a
+    time through the learning phases (about 25k calls into Rust), then run to the end."""
+    from . import _core
+
+    exp = _core.Experiment(config_json, seed=seed)
+    cols: dict[str, list[Any]] = {k: [] for k in STEADY_STATE_COLUMNS}
+    learner = {phase: lcs for lcs, phase in LEARNING_PHASE.items()}
+    current, t = None, 0
+    while not exp.finished:
+        phase = exp.phase
+        lcs = learner.get(phase) if phase is not None else None
+        if lcs is None:
+            exp.run(max(1, exp.total_iterations - exp.iterations))  # no learning left to trace
+            continue
+        current, t = phase, (t + 1 if phase == current else 1)
+        before = exp.ga_calls(lcs)
+        exp.run(1)
+        ss = exp.steady_state(lcs)
+        cols["lcs"].append(lcs)
+        cols["phase"].append(phase)
+        cols["t"].append(t)
+        cols["delta_s"].append(ss["delta_strength"] if ss else math.nan)
+        cols["delta_b"].append(ss["delta_bid"] if ss else math.nan)
+        cols["steady"].append(bool(ss["steady"]) if ss else False)
+        cols["ga_called"].append(exp.ga_calls(lcs) > before)
+    return pl.DataFrame(cols, schema=STEADY_STATE_COLUMNS)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -463,7 +483,7 @@ class Renderer:
         elif spec.kind == "events":
             out = table_events(spec, sets)
         elif spec.kind == "ga":
-            out = table_ga(spec, sets, self.study.phase_length)
+            out = table_ga(spec, {c: self.steady_state_records(c, self.study.seeds) for c in spec.configs})
         else:
             raise ValueError(f"{spec.id}: unknown table kind {spec.kind!r}")
         slug = item_slug(spec.id)
@@ -477,9 +497,27 @@ class Renderer:
         seeds = [spec.seed] if spec.kind == "trajectory" and spec.seed is not None else None
         names = list(spec.configs) + (["S0"] if spec.kind == "criterion" else [])
         sets = {n: _slim(self.runs(n, seeds), keep_trajectory=spec.kind == "trajectory") for n in names}
+        record = None
+        if spec.kind in ("steady_state", "ga_intervals") and spec.seed is not None:
+            record = self.steady_state_records(spec.configs[0], [spec.seed])[0]
         return FigureInputs(spec, sets, self.study.phase_length,
                             self.layout() if spec.kind == "trajectory" else None,
-                            self.out / "figures" / f"{item_slug(spec.id)}.png")
+                            self.out / "figures" / f"{item_slug(spec.id)}.png", record)
+
+    def steady_state_records(self, name: str, seeds: Sequence[int]) -> list[pl.DataFrame]:
+        """Appendix B records (:func:`record_steady_state`) of runs of one configuration, cached
+        beside its runs as ``seed-<seed>.steady_state.parquet``."""
+        cfg = self.study.config(name)[1]
+        folder = self.study.folder(name)
+        files = {s: folder / f"seed-{s}.steady_state.parquet" for s in seeds}
+        missing = [s for s, f in files.items() if not f.exists()]
+        pool = self.study.pool() if len(missing) > 1 else None
+        text = cfg.to_json()
+        made = (pool.map(record_steady_state, [text] * len(missing), missing) if pool is not None
+                else (record_steady_state(text, s) for s in missing))
+        for seed, rec in zip(missing, made):
+            write_parquet(rec, files[seed])
+        return [pl.read_parquet(files[s]) for s in seeds]
 
     def figures(self, specs: Sequence[Figure]) -> list[FigureOut]:
         """Draw figures (in the study's worker processes), skipping those whose PNG was drawn
@@ -490,7 +528,7 @@ class Renderer:
         for inp in inputs:
             key_file = inp.path.with_suffix(".key")
             if inp.path.exists() and key_file.exists() and key_file.read_text() == inp.key():
-                outs[inp.spec.id] = FigureOut(inp.spec, inp.path, _cached_note(inp))
+                outs[inp.spec.id] = FigureOut(inp.spec, inp.path)
             else:
                 todo.append(inp)
         pool = self.study.pool() if len(todo) > 1 else None
@@ -529,6 +567,7 @@ class FigureInputs:
     phase_length: int
     layout: dict[str, Any] | None
     path: Path
+    record: pl.DataFrame | None = None  # Appendix B: the steady-state record of run spec.seed
 
     def key(self) -> str:
         """Identifies what the PNG shows: the spec, the runs (folder = config hash, seeds) and the
@@ -549,22 +588,6 @@ def _slim(rs: RunSet, keep_trajectory: bool) -> RunSet:
         curves=rs.curves.filter(keep), summary=rs.summary, events=rs.events,
         trajectory=rs.trajectory if keep_trajectory else rs.trajectory.clear(),
     )
-
-
-STEADY_STATE_NOTE = ("The core does not expose per-iteration steady-state traces or GA call times yet "
-                     "(see docs/requests.md); shown instead: the GA calls of this LCS per phase.")
-
-
-def _cached_note(inp: FigureInputs) -> str:
-    if inp.spec.kind in ("steady_state", "ga_intervals") and not _core_has_traces():
-        return STEADY_STATE_NOTE
-    return ""
-
-
-def _core_has_traces() -> bool:
-    from . import _core
-
-    return hasattr(_core.Experiment, "steady_state_trace") and hasattr(_core.Experiment, "ga_trace")
 
 
 def draw_figure(inp: FigureInputs) -> FigureOut:
@@ -594,17 +617,15 @@ def draw_figure(inp: FigureInputs) -> FigureOut:
                         title=f"{spec.id}: {first.label}, first {first.trajectory.height} phase-C iterations "
                               f"(scenario {spec.seed})")
     elif k in ("steady_state", "ga_intervals"):
-        assert spec.seed is not None
-        data = _steady_state_data(first, spec.lcs, spec.seed)
-        if data is None:
-            plot_ga_calls_per_phase(first, spec.lcs, spec.seed, path, f"{title}: GA calls per phase")
-            note = STEADY_STATE_NOTE
-        elif k == "steady_state":
-            trace, ga = data
+        assert inp.record is not None
+        rec = inp.record.filter(pl.col("lcs") == spec.lcs)
+        phase = LEARNING_PHASE[spec.lcs]
+        if k == "steady_state":
             trig = getattr(first.config.lcs, spec.lcs).ga.trigger
-            plot_steady_state(trace, ga, (trig.get("eps_strength", 0.01), trig.get("eps_bid", 0.05)), path, title)
+            thresholds = (float(trig.get("eps_strength", math.nan)), float(trig.get("eps_bid", math.nan)))
+            plot_steady_state(rec, thresholds, path, f"{title}, run {spec.seed}, phase {phase}")
         else:
-            plot_ga_intervals(data[1], path, title)
+            plot_ga_intervals(ga_intervals(inp.record, spec.lcs), path, f"{title}, run {spec.seed}, phase {phase}")
     else:
         raise ValueError(f"{spec.id}: unknown figure kind {k!r}")
     return FigureOut(spec, path, note)
