@@ -33,24 +33,38 @@ impl LcsConfigs {
         if id.is_coordinator() { (2, 1) } else { (4, 4) }
     }
 
-    /// Default population sizes (SPEC B8, calibrated): 100, 30, 60, 10, 10.
+    /// Default population sizes: 300, 90, 180, 10, 10 (docs/DECISIONS.md D1: SPEC B8's 100, 30,
+    /// 60 calibrated on i.i.d. messages leave the robot's rarer messages without a correct rule).
     pub const fn default_population(id: LcsId) -> usize {
         match id {
-            LcsId::L1 => 100,
-            LcsId::L2 => 30,
-            LcsId::L3 => 60,
+            LcsId::L1 => 300,
+            LcsId::L2 => 90,
+            LcsId::L3 => 180,
             LcsId::C1 | LcsId::C2 => 10,
         }
     }
 
-    /// SPEC B22 defaults of one LCS of the hierarchy.
+    /// Default GA period of the constant trigger, in learning iterations (docs/DECISIONS.md D2:
+    /// SPEC B14's 100 renews the population ten times per 5,000-iteration phase and lets a few
+    /// rules take it over; 1,000 renews it about once, near SCS's own gaperiod of 5,000).
+    pub const DEFAULT_GA_PERIOD: u64 = 1_000;
+
+    /// Defaults of one LCS of the hierarchy: SPEC B22 except the population (D1) and the GA
+    /// period (D2).
     pub fn default_for(id: LcsId) -> LcsConfig {
         let (condition_len, action_len) = Self::shape(id);
+        let base = LcsConfig::default();
         LcsConfig {
             condition_len,
             action_len,
             population: Self::default_population(id),
-            ..LcsConfig::default()
+            ga: lcs_core::ga::GaConfig {
+                trigger: lcs_core::ga::GaTrigger::Period {
+                    period: Self::DEFAULT_GA_PERIOD,
+                },
+                ..base.ga
+            },
+            ..base
         }
     }
 
@@ -398,7 +412,14 @@ mod tests {
         let c = ExperimentConfig::default();
         c.validate().unwrap();
         let sizes: Vec<_> = LcsId::ALL.map(|id| c.lcs.get(id).population).to_vec();
-        assert_eq!(sizes, vec![100, 30, 60, 10, 10]);
+        assert_eq!(sizes, vec![300, 90, 180, 10, 10]);
+        for id in LcsId::ALL {
+            assert_eq!(
+                c.lcs.get(id).ga.trigger,
+                lcs_core::ga::GaTrigger::Period { period: 1_000 },
+                "{id}"
+            );
+        }
         assert_eq!((c.lcs.c1.condition_len, c.lcs.c1.action_len), (2, 1));
         assert_eq!((c.lcs.l3.condition_len, c.lcs.l3.action_len), (4, 4));
         assert_eq!(c.schedule.phase_length(), 5_000);
@@ -414,7 +435,7 @@ mod tests {
         let c = ExperimentConfig::from_json_str(r#"{"lcs": {"c1": {"population": 20}}}"#).unwrap();
         assert_eq!(c.lcs.c1.population, 20);
         assert_eq!((c.lcs.c1.condition_len, c.lcs.c1.action_len), (2, 1));
-        assert_eq!(c.lcs.l2.population, 30);
+        assert_eq!(c.lcs.l2.population, 90);
     }
 
     #[test]

@@ -361,8 +361,8 @@ impl Experiment {
     /// A3: danger episodes (L3 drives, the predator pursues) alternate with calm ones (nothing
     /// moves, L3 judged on its flag).
     fn escape_iteration(&mut self, t: u64) -> Tally {
-        let episode = self.config.schedule.a3_episode;
-        let danger_episode = ((t - 1) / episode).is_multiple_of(2);
+        let sc = &self.config.schedule;
+        let danger_episode = (t - 1) % (sc.a3_episode + sc.a3_calm) < sc.a3_episode;
         let in_danger = self.world.state().danger();
         if danger_episode && !in_danger {
             // Episode start, or re-armed after a capture / hide ended the last one.

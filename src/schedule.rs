@@ -117,7 +117,7 @@ pub enum Drive {
     /// `a2_p_blocked`) or unblocked situation; L2 answers; nothing moves.
     AvoidTrials,
     /// Alternating episodes of `a3_episode` danger iterations (L3 drives, the predator pursues)
-    /// and as many calm ones (nothing moves; L3 is judged on its flag only).
+    /// and `a3_calm` calm ones (nothing moves; L3 is judged on its flag only).
     EscapeEpisodes,
     /// The coordinators route the move (suppression, SPEC B0); `c2 = false` bypasses C2
     /// (routing as if oC2 = 0).
@@ -181,8 +181,13 @@ pub struct ScheduleConfig {
     pub holistic_phases: u64,
     /// Probability that an A2 trial is a blocked situation (SPEC B19: 0.5).
     pub a2_p_blocked: f64,
-    /// Length of the A3 danger and calm episodes (SPEC B19: 25).
+    /// Length of the A3 danger episodes (SPEC B19: 25).
     pub a3_episode: u64,
+    /// Length of the A3 calm episodes between them (docs/DECISIONS.md D3: 5; SPEC B19's 25,
+    /// half of the phase, lets the always-rewarded calm rules take L3 over). A config or
+    /// checkpoint that does not give it gets SPEC B19's 25.
+    #[serde(default = "ScheduleConfig::spec_a3_calm")]
+    pub a3_calm: u64,
     /// All five LCSs keep learning in the test phase C (SPEC (e) open decision 6; default
     /// off, "fixing the system").
     pub test_learning: bool,
@@ -197,12 +202,18 @@ impl Default for ScheduleConfig {
             holistic_phases: 5,
             a2_p_blocked: 0.5,
             a3_episode: 25,
+            a3_calm: 5,
             test_learning: false,
         }
     }
 }
 
 impl ScheduleConfig {
+    /// SPEC B19's calm-episode length (as long as the danger episodes).
+    pub const fn spec_a3_calm() -> u64 {
+        25
+    }
+
     /// Effective iterations per phase.
     pub fn phase_length(&self) -> u64 {
         self.phase_length
@@ -264,6 +275,12 @@ impl ScheduleConfig {
         if self.a3_episode == 0 {
             return Err(Error::config(
                 "schedule.a3_episode",
+                "0: expected at least 1 iteration",
+            ));
+        }
+        if self.a3_calm == 0 {
+            return Err(Error::config(
+                "schedule.a3_calm",
                 "0: expected at least 1 iteration",
             ));
         }
@@ -442,6 +459,20 @@ mod tests {
                 .to_string()
                 .contains("schedule.phase_length")
         );
+    }
+
+    #[test]
+    fn a3_calm_defaults_to_5_and_to_spec_when_absent() {
+        assert_eq!(ScheduleConfig::default().a3_calm, 5);
+        // A config (or checkpoint) written before the field existed keeps SPEC B19's 25.
+        let old: ScheduleConfig = serde_json::from_str(r#"{"a3_episode": 25}"#).unwrap();
+        assert_eq!(old.a3_calm, 25);
+        let cfg = ScheduleConfig {
+            a3_calm: 0,
+            ..Default::default()
+        };
+        let msg = cfg.validate().unwrap_err().to_string();
+        assert!(msg.contains("schedule.a3_calm"), "{msg}");
     }
 
     #[test]

@@ -53,7 +53,11 @@ fn a_postcard_checkpoint_resumes_bit_identically() {
 
 #[test]
 fn run_crosses_phase_boundaries_and_stops_at_the_end() {
-    let mut e = Experiment::new(short(100), 1).unwrap();
+    let mut config = short(100);
+    for id in LcsId::ALL {
+        config.lcs.get_mut(id).ga.trigger = lcs_core::ga::GaTrigger::Period { period: 100 };
+    }
+    let mut e = Experiment::new(config, 1).unwrap();
     assert_eq!(e.total_iterations(), 600);
     assert_eq!(e.phase(), Some(Phase::A1));
     assert_eq!(e.run(150), 150);

@@ -1,23 +1,21 @@
 //! Learning against the random baseline (issue #4): 15 runs (seeds 1000..1014) of the standard
-//! system with the default 5,000-iteration phases, and the `random` controller in the same worlds.
+//! system S0 with the default 5,000-iteration phases, and the `random` controller in the same
+//! worlds. Run with `--nocapture` to see the table; docs/DECISIONS.md has the figures, before and
+//! after the calibration, and why each default is what it is.
 //!
-//! Run with `--nocapture` to see the figures. Measured at the time of writing (mean ± SD):
-//! A1 chase&approach 0.323 ± 0.237 vs 0.125 ± 0.005, A2 avoid 0.451 ± 0.087 vs 0.343 ± 0.005,
-//! P_coord 0.776 ± 0.213 vs 0.500 ± 0.004. Not (yet) beating random: A3 escape
-//! (0.120 ± 0.033 vs 0.127 ± 0.004) and phase-C global (0.045 ± 0.125 vs 0.133 ± 0.006); see
-//! docs/requests.md for the diagnosis (GA takeover of L3 by calm rules, no-match fallback
-//! deadlocks, and absorbing collisions of the frozen deterministic test phase).
+//! What S0 learns, asserted here: every basic behaviour (A1 chase&approach, A2 avoid, A3 escape)
+//! and the coordinators (P_coord) beat random; in the test phase C the system beats random when
+//! it keeps learning (`schedule.test_learning`). The frozen test phase ("fixing the system",
+//! the default) does NOT beat random: frozen deterministic reactive rules get trapped in
+//! absorbing states (a wrong move into a wall repeats forever while the message stays the
+//! same); docs/DECISIONS.md D5 has the diagnosis. Its figure is printed, not asserted.
 
 use dlcs::config::ControllerKind;
 use dlcs::{Experiment, ExperimentConfig, Metric, Phase, Summary};
 
 const SEEDS: std::ops::Range<u64> = 1000..1015;
 
-fn summaries(controller: ControllerKind) -> Vec<Summary> {
-    let config = ExperimentConfig {
-        controller,
-        ..Default::default()
-    };
+fn summaries(config: &ExperimentConfig) -> Vec<Summary> {
     SEEDS
         .map(|seed| {
             let mut e = Experiment::new(config.clone(), seed).unwrap();
@@ -34,20 +32,31 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, var.sqrt())
 }
 
+fn column(runs: &[Summary], phase: Phase, metric: Metric) -> Vec<f64> {
+    runs.iter().map(|s| s.get(phase, metric).unwrap()).collect()
+}
+
+fn report(name: &str, a: &[f64], b: &[f64]) -> (f64, f64) {
+    let ((ma, sa), (mb, sb)) = (mean_sd(a), mean_sd(b));
+    println!("{name:22} dlcs {ma:.3} ± {sa:.3}   random {mb:.3} ± {sb:.3}");
+    (ma, mb)
+}
+
 #[test]
-fn the_standard_dlcs_beats_random_on_what_it_learns() {
-    let dlcs = summaries(ControllerKind::Dlcs);
-    let random = summaries(ControllerKind::Random);
-    let column = |runs: &[Summary], phase: Phase, metric: Metric| -> Vec<f64> {
-        runs.iter().map(|s| s.get(phase, metric).unwrap()).collect()
+fn the_standard_dlcs_beats_random_on_every_behaviour() {
+    let s0 = ExperimentConfig::default();
+    let mut s0_learning_test = s0.clone();
+    s0_learning_test.schedule.test_learning = true;
+    let random = ExperimentConfig {
+        controller: ControllerKind::Random,
+        ..Default::default()
     };
-    let report = |name: &str, a: &[f64], b: &[f64]| {
-        let ((ma, sa), (mb, sb)) = (mean_sd(a), mean_sd(b));
-        println!("{name:16} dlcs {ma:.3} ± {sa:.3}   random {mb:.3} ± {sb:.3}");
-        (ma, mb)
-    };
+    let dlcs = summaries(&s0);
+    let dlcs_lt = summaries(&s0_learning_test);
+    let random = summaries(&random);
+
     let chase = report(
-        "A1 chase&appr",
+        "A1 chase&approach",
         &column(&dlcs, Phase::A1, Metric::ChaseApproach),
         &column(&random, Phase::A1, Metric::ChaseApproach),
     );
@@ -63,18 +72,29 @@ fn the_standard_dlcs_beats_random_on_what_it_learns() {
     );
     let coord = |runs: &[Summary]| runs.iter().map(|s| s.p_coord.unwrap()).collect::<Vec<_>>();
     let coord = report("P_coord B1+B2", &coord(&dlcs), &coord(&random));
-    let global = report(
-        "C global",
+    let global_frozen = report(
+        "C global (frozen)",
         &column(&dlcs, Phase::C, Metric::Global),
         &column(&random, Phase::C, Metric::Global),
     );
-    let _ = (escape, global);
+    let global = report(
+        "C global (learning on)",
+        &column(&dlcs_lt, Phase::C, Metric::Global),
+        &column(&random, Phase::C, Metric::Global),
+    );
 
-    // Margins of about three standard errors of the DLCS mean below today's gap: these fail when
-    // learning breaks, not on noise (the runs are deterministic anyway).
-    assert!(chase.0 > chase.1 + 0.08, "A1 chase&approach {chase:?}");
-    assert!(avoid.0 > avoid.1 + 0.04, "A2 avoid {avoid:?}");
+    // Margins: about two standard errors of the DLCS mean below the measured gap (D6 of
+    // docs/DECISIONS.md), so that these fail when learning breaks, not on a changed seed stream.
+    assert!(chase.0 > chase.1 + 0.40, "A1 chase&approach {chase:?}");
+    assert!(avoid.0 > avoid.1 + 0.12, "A2 avoid {avoid:?}");
+    assert!(escape.0 > escape.1 + 0.08, "A3 escape {escape:?}");
     assert!(coord.0 > coord.1 + 0.12, "P_coord {coord:?}");
+    assert!(
+        global.0 > global.1 + 0.05,
+        "C global, learning on {global:?}"
+    );
+    // The frozen test phase is reported, not asserted (see the module docs).
+    let _ = global_frozen;
     // The random controller is the baseline it claims to be: 1/8 of moves on target, C1 and C2
     // right half of the time.
     assert!((chase.1 - 0.125).abs() < 0.02 && (coord.1 - 0.5).abs() < 0.02);
