@@ -148,7 +148,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.list or not args.name:
         width = max(len(n) for n in EXPERIMENTS)
         for name, exp in EXPERIMENTS.items():
-            items = ", ".join(x.id for x in (*exp.tables, *exp.figures))
+            items = ", ".join([t.id for t in exp.tables] + [f.id for f in exp.figures])
             print(f"{name:<{width}}  {exp.title}  [{items}]")
         return 0
     if args.name not in EXPERIMENTS:

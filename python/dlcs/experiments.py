@@ -121,38 +121,36 @@ class Selection:
 
 Config = Stage | Selection
 
-CONFIGS: dict[str, Config] = {
-    c.name: c
-    for c in [
-        Stage("S0", "standard BBA (std tax, constant R, constant GA, no covering)", None),
-        Stage("T1", "enhanced tax + constant R", "S0", (ENHANCED_TAX,), "enhanced taxation (B11)"),
-        Stage("R1", "std tax + enhanced R (graded punishment + BB gate)", "S0",
-              (ENHANCED_REWARD, GATED_PAYMENT), "enhanced reward + gated clearinghouse (B12, B13)"),
-        Stage("TR", "enhanced BBA: enhanced tax + enhanced R", "S0",
-              (ENHANCED_TAX, ENHANCED_REWARD, GATED_PAYMENT), "enhanced BBA (B11-B13)"),
-        Stage("SS", "TR + steady-state GA", "TR", (STEADY_STATE_GA,), "steady-state GA trigger (B14)"),
-        Stage("CA", "SS + covering A (random)", "SS", (COVERING["CA"],), "covering A: random (B16)"),
-        Stage("CB", "SS + covering B (generalise nearest)", "SS", (COVERING["CB"],),
-              "covering B: generalise nearest (B16)"),
-        Stage("CC", "SS + covering C (specialise)", "SS", (COVERING["CC"],), "covering C: specialise (B16)"),
-        Stage("CD", "SS + covering D (multi-action)", "SS", (COVERING["CD"],),
-              "covering D: multi-action (B16)"),
-        Selection("CV*", "best covering approach of CA-CD", ("CA", "CB", "CC", "CD")),
-        Stage("OS", "CV* + oscillation (Mutespec)", "CV*", (OSCILLATION,), "oscillation approach (B17)"),
-        Stage("DA", "OS + DH-A (specificity bids)", "OS", (DEFAULT_HIERARCHY["DA"],),
-              "default hierarchy A: specificity (B18)"),
-        Stage("DB", "OS + DH-B (effective-bid bias)", "OS", (DEFAULT_HIERARCHY["DB"],),
-              "default hierarchy B: effective-bid bias (B18)"),
-        Stage("DC", "OS + DH-C (necessity)", "OS", (DEFAULT_HIERARCHY["DC"],),
-              "default hierarchy C: necessity (B18)"),
-        Stage("DD", "OS + DH-D (variance sensitive)", "OS", (DEFAULT_HIERARCHY["DD"],),
-              "default hierarchy D: variance sensitive (B18)"),
-        Stage("DE", "OS + DH-E (subset priority)", "OS", (DEFAULT_HIERARCHY["DE"],),
-              "default hierarchy E: subset priority (B18)"),
-        Selection("DH*", "best default-hierarchy approach of DA-DE", ("DA", "DB", "DC", "DD", "DE")),
-        Selection("FULL", "all enhancements (= DH*)", ("DH*",)),
-    ]
-}
+_CONFIG_LIST: list[Config] = [
+    Stage("S0", "standard BBA (std tax, constant R, constant GA, no covering)", None),
+    Stage("T1", "enhanced tax + constant R", "S0", (ENHANCED_TAX,), "enhanced taxation (B11)"),
+    Stage("R1", "std tax + enhanced R (graded punishment + BB gate)", "S0",
+          (ENHANCED_REWARD, GATED_PAYMENT), "enhanced reward + gated clearinghouse (B12, B13)"),
+    Stage("TR", "enhanced BBA: enhanced tax + enhanced R", "S0",
+          (ENHANCED_TAX, ENHANCED_REWARD, GATED_PAYMENT), "enhanced BBA (B11-B13)"),
+    Stage("SS", "TR + steady-state GA", "TR", (STEADY_STATE_GA,), "steady-state GA trigger (B14)"),
+    Stage("CA", "SS + covering A (random)", "SS", (COVERING["CA"],), "covering A: random (B16)"),
+    Stage("CB", "SS + covering B (generalise nearest)", "SS", (COVERING["CB"],),
+          "covering B: generalise nearest (B16)"),
+    Stage("CC", "SS + covering C (specialise)", "SS", (COVERING["CC"],), "covering C: specialise (B16)"),
+    Stage("CD", "SS + covering D (multi-action)", "SS", (COVERING["CD"],),
+          "covering D: multi-action (B16)"),
+    Selection("CV*", "best covering approach of CA-CD", ("CA", "CB", "CC", "CD")),
+    Stage("OS", "CV* + oscillation (Mutespec)", "CV*", (OSCILLATION,), "oscillation approach (B17)"),
+    Stage("DA", "OS + DH-A (specificity bids)", "OS", (DEFAULT_HIERARCHY["DA"],),
+          "default hierarchy A: specificity (B18)"),
+    Stage("DB", "OS + DH-B (effective-bid bias)", "OS", (DEFAULT_HIERARCHY["DB"],),
+          "default hierarchy B: effective-bid bias (B18)"),
+    Stage("DC", "OS + DH-C (necessity)", "OS", (DEFAULT_HIERARCHY["DC"],),
+          "default hierarchy C: necessity (B18)"),
+    Stage("DD", "OS + DH-D (variance sensitive)", "OS", (DEFAULT_HIERARCHY["DD"],),
+          "default hierarchy D: variance sensitive (B18)"),
+    Stage("DE", "OS + DH-E (subset priority)", "OS", (DEFAULT_HIERARCHY["DE"],),
+          "default hierarchy E: subset priority (B18)"),
+    Selection("DH*", "best default-hierarchy approach of DA-DE", ("DA", "DB", "DC", "DD", "DE")),
+    Selection("FULL", "all enhancements (= DH*)", ("DH*",)),
+]
+CONFIGS: dict[str, Config] = {c.name: c for c in _CONFIG_LIST}
 # The 15 concrete configurations of Appendix A, and the cumulative chain of the thesis.
 CONCRETE = ("S0", "T1", "R1", "TR", "SS", "CA", "CB", "CC", "CD", "OS", "DA", "DB", "DC", "DD", "DE")
 CHAIN = ("S0", "TR", "SS", "CV*", "OS", "FULL")
@@ -249,7 +247,8 @@ class ExperimentDef:
     def configs(self) -> list[str]:
         """Every configuration the experiment reads, in first-use order."""
         seen: dict[str, None] = {}
-        for item in (*self.tables, *self.figures):
+        items: list[Table | Figure] = [*self.tables, *self.figures]
+        for item in items:
             for c in item.configs:
                 seen.setdefault(c, None)
             if isinstance(item, Figure) and item.kind == "criterion":
@@ -609,7 +608,8 @@ class Study:
         for seed in seeds:
             files = _run_files(folder, seed)
             tables = {t: pl.read_parquet(files[t]) for t in TABLES}
-            results.append(RunResult(seed=seed, **tables))
+            results.append(RunResult(seed=seed, curves=tables["curves"], summary=tables["summary"],
+                                     events=tables["events"], trajectory=tables["trajectory"]))
         return RunSet(
             name=name,
             resolved=resolved,

@@ -180,13 +180,11 @@ def table_basic_coord(spec: Table, sets: dict[str, RunSet]) -> TableOut:
 def table_regression(spec: Table, sets: dict[str, RunSet]) -> TableOut:
     rs = sets[spec.configs[0]]
     data = regression_table(rs.curves, ALL_CURVES)
-    disp = data.select(
-        pl.col("measure"),
-        *(pl.col(c).map_elements(lambda x, d=d: _num(x, d), return_dtype=pl.String).alias(lbl)
-          for c, d, lbl in (("a", 3, "a"), ("b", 4, "b per 1000"), ("r2", 3, "R²"), ("f", 1, "F(1, n−2)"))),
-        pl.col("p").map_elements(_p, return_dtype=pl.String).alias("p"),
-        pl.col("n"),
-    )
+    disp = pl.DataFrame([
+        {"measure": r["measure"], "a": _num(r["a"]), "b per 1000": _num(r["b"], 4), "R²": _num(r["r2"]),
+         "F(1, n−2)": _num(r["f"], 1), "p": _p(r["p"]), "n": r["n"]}
+        for r in data.iter_rows(named=True)
+    ])
     return TableOut(spec, data.with_columns(pl.lit(rs.resolved).alias("config")), disp,
                     f"OLS P(t) = a + b·t over the pooled sample points of {rs.summary['seed'].n_unique()} runs.")
 
@@ -272,6 +270,7 @@ def _save(fig: Any, path: Path) -> Path:
 
 
 def _compare_axes(ax: Any, sets: Sequence[RunSet], curve: Curve) -> None:
+    lo, hi = 1.0, 0.0
     for i, rs in enumerate(sets):
         pts = rs.curves.filter((pl.col("phase") == curve.phase) & (pl.col("metric") == curve.metric))
         if pts.height == 0:
@@ -281,10 +280,14 @@ def _compare_axes(ax: Any, sets: Sequence[RunSet], curve: Curve) -> None:
         colour = CONFIG_COLOURS[i % len(CONFIG_COLOURS)]
         ax.plot(t, m, color=colour, lw=1.7, label=rs.label)
         ax.fill_between(t, m - s, m + s, color=colour, alpha=0.14, lw=0)
+        # Scale to the means after the first tenth of the phase (the early samples are noise).
+        late = m[t >= t.max() / 10] if t.size else m
+        lo, hi = min(lo, float(late.min())), max(hi, float(late.max()))
     ax.set_title(curve.label, fontsize=10)
     ax.set_xlabel("iteration in phase")
     ax.set_ylabel("cumulative performance")
-    ax.set_ylim(0, 1.02)
+    pad = max(0.05, 0.25 * (hi - lo))
+    ax.set_ylim(max(0.0, lo - pad), min(1.02, hi + pad) if hi >= lo else 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
 

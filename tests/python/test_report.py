@@ -9,10 +9,19 @@ from pathlib import Path
 import polars as pl
 import pytest
 
-from dlcs import ExperimentConfig
+from dlcs import ConfigError, ExperimentConfig
 from dlcs.cli import main
 from dlcs.experiments import EXPERIMENTS, Study, item_slug
-from dlcs.report import build_report, enhancement_pairs, format_text, run_experiment
+from dlcs.report import (
+    LEARNING_PHASE,
+    build_report,
+    enhancement_pairs,
+    format_text,
+    ga_intervals,
+    record_steady_state,
+    run_experiment,
+)
+from dlcs.runners import run_one
 from test_experiments import standin_registry
 
 
@@ -98,15 +107,43 @@ def test_cli_lists_experiments(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["experiment", "E9.9", "--out", "/nonexistent"]) == 2
 
 
-def test_cli_experiment_runs_s0_only_experiment_or_reports_missing_kind(tmp_path: Path,
-                                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    rc = main(["experiment", "E5.1", "--runs", "2", "--phase-length", "150", "--out", str(tmp_path),
-               "--jobs", "1", "--quiet"])
-    captured = capsys.readouterr()
-    if rc == 2:
-        # the core lacks the enhanced tax still: the error names the configuration and the field
-        assert "configuration T1" in captured.err and "unknown variant" in captured.err
-        return
-    assert rc == 0
-    assert "Table 5.1" in captured.out
-    assert (tmp_path / "figures" / "fig-5-3.png").exists()
+def test_cli_experiment_writes_tables_and_figures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["experiment", "E5.1", "--runs", "2", "--phase-length", "150", "--out", str(tmp_path), "--jobs", "1",
+            "--quiet"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "Table 5.1" in out and "P_escape (A3)" in out and "4 runs computed" in out
+    for f in ("figures/fig-5-3.png", "figures/fig-5-4.png", "tables/table-5-1.csv", "tables/table-5-1.parquet"):
+        assert (tmp_path / f).stat().st_size > 0
+    assert main(args) == 0
+    assert "0 runs computed" in capsys.readouterr().out
+
+
+def test_ga_intervals_count_from_the_phase_start() -> None:
+    rec = pl.DataFrame({"lcs": ["l1"] * 4 + ["l2"], "t": [100, 101, 250, 300, 7],
+                        "ga_called": [True, False, True, False, True]})
+    assert ga_intervals(rec, "l1").tolist() == [100.0, 150.0]
+    assert ga_intervals(rec, "l2").tolist() == [7.0]
+    assert ga_intervals(rec, "c1").size == 0
+
+
+def test_steady_state_record_agrees_with_the_run(tmp_path: Path) -> None:
+    try:
+        cfg = Study(tmp_path, runs=1, phase_length=300, jobs=1, progress=False).config("SS")[1]
+    except ConfigError as e:
+        pytest.skip(f"the core lacks an enhancement of SS: {e}")
+    rec = record_steady_state(cfg.to_json(), 1001)
+    events = run_one(cfg.to_json(), 1001).events
+    trigger = cfg.lcs.l1.ga.trigger
+    for lcs, phase in LEARNING_PHASE.items():
+        mine = rec.filter(pl.col("lcs") == lcs)
+        assert mine.height == 300 and mine["t"].to_list() == list(range(1, 301))
+        assert set(mine["phase"]) == {phase}
+        # stepping one iteration at a time gives the same run as running it through
+        assert mine["ga_called"].sum() == events.filter(pl.col("phase") == phase)[f"ga_calls_{lcs}"][0]
+        steady = mine.filter(pl.col("steady"))
+        assert (steady["delta_s"] < trigger["eps_strength"]).all()
+        assert (steady["delta_b"] < trigger["eps_bid"]).all()
+        assert mine["delta_s"].is_not_nan().sum() > 0
+    # the B14 trigger forces a call at T_max at the latest
+    assert ga_intervals(rec, "l1").max() <= trigger["t_max"]
