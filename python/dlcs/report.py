@@ -463,7 +463,9 @@ class Renderer:
     def runs(self, name: str, seeds: Sequence[int] | None = None) -> RunSet:
         key = (name, tuple(self.study.seeds if seeds is None else seeds))
         if key not in self._sets:
-            self._sets[key] = self.study.runs(name, key[1])
+            rs = self.study.runs(name, key[1])
+            rs.curves = rs.curves.filter(_measure_rows())  # the report reads 6 of ~40 curves
+            self._sets[key] = rs
         return self._sets[key]
 
     def layout(self) -> dict[str, Any]:
@@ -584,11 +586,15 @@ class FigureInputs:
         return h.hexdigest()
 
 
+def _measure_rows() -> pl.Expr:
+    """Curve rows of the measures the report shows (ALL_CURVES)."""
+    return pl.struct("phase", "metric").is_in([{"phase": c.phase, "metric": c.metric} for c in ALL_CURVES])
+
+
 def _slim(rs: RunSet, keep_trajectory: bool) -> RunSet:
-    keep = pl.struct("phase", "metric").is_in([{"phase": c.phase, "metric": c.metric} for c in ALL_CURVES])
     return RunSet(
         name=rs.name, resolved=rs.resolved, config=rs.config, folder=rs.folder, seeds=rs.seeds,
-        curves=rs.curves.filter(keep), summary=rs.summary, events=rs.events,
+        curves=rs.curves.filter(_measure_rows()), summary=rs.summary, events=rs.events,
         trajectory=rs.trajectory if keep_trajectory else rs.trajectory.clear(),
     )
 
@@ -748,6 +754,10 @@ def summary_html(effects: Sequence[Effect], runs: int) -> str:
         f"<li><b>Hurt</b>: {html.escape(names(hurt))}</li>"
         f"<li><b>No significant effect</b>: {html.escape(names(flat))}</li></ul>"
     )
+    best = max(effects, key=lambda e: e.global_.mean_after)
+    text += (f"<p>Highest mean final P_global of any configuration: {html.escape(best.after)} "
+             f"{best.global_.mean_after:.3f} ± {best.global_.sd_after:.3f}; the standard system S0: "
+             f"{effects[0].global_.mean_before:.3f} ± {effects[0].global_.sd_before:.3f}.</p>")
     return text + _html_table(pl.DataFrame(rows), classes)
 
 
