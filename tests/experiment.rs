@@ -17,6 +17,14 @@ fn short(phase_length: u64) -> ExperimentConfig {
     c
 }
 
+/// `config` with the GA of every LCS every 100 learning iterations (so short phases call it).
+fn ga_every_100(mut config: ExperimentConfig) -> ExperimentConfig {
+    for id in LcsId::ALL {
+        config.lcs.get_mut(id).ga.trigger = lcs_core::ga::GaTrigger::Period { period: 100 };
+    }
+    config
+}
+
 #[test]
 fn a_fixed_seed_gives_identical_curves_and_summary() {
     let run = |seed| {
@@ -53,11 +61,7 @@ fn a_postcard_checkpoint_resumes_bit_identically() {
 
 #[test]
 fn run_crosses_phase_boundaries_and_stops_at_the_end() {
-    let mut config = short(100);
-    for id in LcsId::ALL {
-        config.lcs.get_mut(id).ga.trigger = lcs_core::ga::GaTrigger::Period { period: 100 };
-    }
-    let mut e = Experiment::new(config, 1).unwrap();
+    let mut e = Experiment::new(ga_every_100(short(100)), 1).unwrap();
     assert_eq!(e.total_iterations(), 600);
     assert_eq!(e.phase(), Some(Phase::A1));
     assert_eq!(e.run(150), 150);
@@ -147,9 +151,10 @@ fn metrics_count_what_the_module_docs_say() {
     e.run_to_end();
     let s = e.summary();
     let total = |p: Phase, m: Metric| s.phase(p).unwrap().metric(m).map_or(0, |m| m.total);
-    // A1: every iteration is an L1 move; A3: only the danger half counts for escape.
+    // A1: every iteration is an L1 move; A3: only the danger episodes count for escape (25
+    // danger, 5 calm: six cycles of 30 make 150, then 20 more danger iterations).
     assert_eq!(total(Phase::A1, Metric::ChaseApproach), 200);
-    assert_eq!(total(Phase::A3, Metric::Escape), 100);
+    assert_eq!(total(Phase::A3, Metric::Escape), 170);
     assert_eq!(total(Phase::A3, Metric::Flag), 200);
     // A2: the avoid samples are the blocked trials, about half (p = 0.5).
     let avoid = total(Phase::A2, Metric::Avoid);
@@ -188,7 +193,7 @@ fn configurations_share_the_world_randomness_of_a_seed() {
 
 #[test]
 fn holistic_schedule_trains_all_five_then_tests() {
-    let mut cfg = short(100);
+    let mut cfg = ga_every_100(short(100));
     cfg.schedule.kind = ScheduleKind::Holistic;
     let mut e = Experiment::new(cfg, 2).unwrap();
     assert_eq!(e.total_iterations(), 600);
