@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import html
 import math
+import textwrap
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -262,6 +263,11 @@ def table_ga(spec: Table, records: dict[str, list[pl.DataFrame]]) -> TableOut:
 CONFIG_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"]
 
 
+def _wrap(title: str, ax: Any) -> str:
+    """Break a long title so that it fits the figure's width (about 11 characters per inch)."""
+    return textwrap.fill(title, max(30, int(ax.figure.get_figwidth() * 11)))
+
+
 def _save(fig: Any, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
@@ -302,7 +308,7 @@ def plot_compare(sets: Sequence[RunSet], curves: Sequence[Curve], path: Path, ti
         _compare_axes(ax, sets, c)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(_wrap(title, axes.flat[0]), fontsize=11)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -321,7 +327,7 @@ def plot_global_bars(sets: Sequence[RunSet], path: Path, title: str, curve: Curv
     top = max(m + (0 if math.isnan(s) else s) for m, s in zip(means, sds))
     ax.set_ylim(0, max(0.1, min(1.05, top * 1.25)))
     ax.grid(alpha=0.3, axis="y")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrap(title, ax), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -360,7 +366,7 @@ def plot_criterion(sets: Sequence[RunSet], s0: RunSet, phase_length: int, path: 
     ax.set_ylabel("cumulative iterations to criterion I_θ")
     ax.set_ylim(0, phase_length * len(CRITERION_CURVES) * 1.35)
     ax.legend(fontsize=7, loc="upper center", ncol=2)
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrap(title, ax), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -389,7 +395,7 @@ def plot_steady_state(record: pl.DataFrame, thresholds: tuple[float, float], pat
     ax.set_ylabel("relative change over W iterations")
     ax.legend(fontsize=7, ncol=3, loc="upper right")
     ax.grid(alpha=0.3, which="both", axis="y")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrap(title, ax), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -406,7 +412,7 @@ def plot_ga_intervals(intervals: np.ndarray, path: Path, title: str) -> Path:
     ax.set_xlabel("GA call")
     ax.set_ylabel("iterations since the previous call")
     ax.grid(alpha=0.3, axis="y")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(_wrap(title, ax), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
