@@ -99,11 +99,11 @@ class WorldConfig(ConfigMixin):
 
 @dataclass
 class ExperimentLcsConfig:
-    c1: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, population=10))
-    c2: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, population=10))
-    l1: LcsConfig = field(default_factory=LcsConfig)
-    l2: LcsConfig = field(default_factory=lambda: LcsConfig(population=30))
-    l3: LcsConfig = field(default_factory=lambda: LcsConfig(population=60))
+    c1: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
+    c2: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
+    l1: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=300))
+    l2: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=90))
+    l3: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=180))
 
 
 @dataclass
@@ -122,5 +122,5 @@ class ExperimentConfig(ConfigMixin):
     lcs: ExperimentLcsConfig = field(default_factory=ExperimentLcsConfig)
     recording: RecordingConfig = field(default_factory=RecordingConfig)
     reward: dict[str, Any] = field(default_factory=lambda: {'kind': 'constant', 'r_minus': -1.0, 'r_plus': 1.0})
-    schedule: dict[str, Any] = field(default_factory=lambda: {'a2_p_blocked': 0.5, 'a3_episode': 25, 'holistic_phases': 5, 'kind': 'staged', 'phase_length': None, 'profile': 'standard', 'test_learning': False})
+    schedule: dict[str, Any] = field(default_factory=lambda: {'a2_p_blocked': 0.5, 'a3_calm': 5, 'a3_episode': 25, 'holistic_phases': 5, 'kind': 'staged', 'phase_length': None, 'profile': 'standard', 'test_learning': False})
     world: WorldConfig = field(default_factory=WorldConfig)
