@@ -7,10 +7,19 @@
 //! winner = argmax EB_i provided EB_i > 0 (SCS starts from bidmaximum = 0); ties -> lowest index;
 //! the winner pays B_w.
 //!
+//! Winner selection is a separate option ([`Selection`]), one for learning and one for frozen
+//! LCSs: `max` is the rule above (SPEC B9; frozen = deterministic argmax of the noise-free EB),
+//! `roulette` the bid-proportional alternative of Holland et al. (1986, *Induction*), Goldberg
+//! (1989, ch. 6) and CFS-C's probabilistic firing (BidPow): P(i) ∝ max(EB_i, 0)^power over the
+//! match set, EB_i with its noise when learning and without when frozen (then EB_i = B_i under
+//! the standard rule's defaults).
+//!
 //! DH-A, C, D, E use the SCS specificity coefficients bid1 = ebid1 = 0.25, bid2 = ebid2 = 0.75/ℓ
 //! (factor 0.25 for an all-# condition, 1 for a fully specific one), whatever `bid1..ebid2` say.
 
 use serde::{Deserialize, Serialize};
+
+use rand::RngExt;
 
 use crate::rng::{Rng, gaussian};
 use crate::store::ClassifierStore;
@@ -132,6 +141,34 @@ impl AuctionRule {
     }
 }
 
+/// How the winner is drawn among the bidders with EB_i > 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Selection {
+    /// SCS: the largest effective bid wins; ties -> lowest index (SPEC B9).
+    #[default]
+    Max,
+    /// Bid-proportional (roulette) firing: P(i) ∝ max(EB_i, 0)^power over the match set
+    /// (CFS-C BidPow; power 1 = Holland's proportional rule, larger powers approach `max`).
+    Roulette {
+        #[serde(default = "default_roulette_power")]
+        power: f64,
+    },
+}
+
+fn default_roulette_power() -> f64 {
+    1.0
+}
+
+impl Selection {
+    /// Roulette with power 1.
+    pub fn roulette() -> Self {
+        Selection::Roulette {
+            power: default_roulette_power(),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AuctionConfig {
@@ -142,6 +179,10 @@ pub struct AuctionConfig {
     pub bid2: f64,
     pub ebid1: f64,
     pub ebid2: f64,
+    /// Winner selection while learning (default `max`, SCS).
+    pub selection: Selection,
+    /// Winner selection of a frozen LCS (default `max`: SPEC B9's deterministic argmax).
+    pub frozen_selection: Selection,
 }
 
 impl Default for AuctionConfig {
@@ -155,6 +196,8 @@ impl Default for AuctionConfig {
             bid2: 0.0,
             ebid1: 1.0,
             ebid2: 0.0,
+            selection: Selection::Max,
+            frozen_selection: Selection::Max,
         }
     }
 }
@@ -173,7 +216,8 @@ pub struct Outcome {
 impl AuctionConfig {
     /// Compute B and EB for every member of `match_set` (stored in the store, as SCS does) and
     /// return the winner, or `None` if no effective bid is positive. `noisy = false` (frozen)
-    /// draws no noise, which makes the choice a deterministic argmax.
+    /// draws no noise and selects by `frozen_selection` (default: a deterministic argmax);
+    /// `noisy = true` (learning) selects by `selection`.
     pub fn run(
         &self,
         store: &mut ClassifierStore,
@@ -182,13 +226,18 @@ impl AuctionConfig {
         noisy: bool,
     ) -> Option<Outcome> {
         let inv_len = 1.0 / store.condition_len as f64;
+        let sel = if noisy {
+            self.selection
+        } else {
+            self.frozen_selection
+        };
         // DH-A factor cbid·(0.25 + 0.75·spec/ℓ).
         let dh_a = |spec: f64| self.cbid * (0.25 + 0.75 * spec * inv_len);
         match self.rule {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
                 let sigma = self.bid_sigma;
-                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let spec = f64::from(st.specificity[k]);
                     let s = st.strength[k];
                     let bid = self.cbid * (b1 + b2 * spec) * s;
@@ -196,33 +245,33 @@ impl AuctionConfig {
                 })
             }
             AuctionRule::Specificity => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     (bid, bid, self.bid_sigma)
                 })
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let bid = self.cbid * st.strength[k];
                     let br = (f64::from(st.specificity[k]) * inv_len).max(br_min);
                     (bid, bid * br.powf(power), self.bid_sigma)
                 })
             }
             AuctionRule::Necessity => {
-                self.select::<false, true, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<false, true, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     (bid, bid, self.bid_sigma)
                 })
             }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     (bid, bid, beta_sigma * st.variance[k].sqrt())
                 })
             }
             AuctionRule::SubsetPriority { theta, .. } => {
                 let threshold = theta * mean_strength(store, match_set);
-                self.select::<true, false, _>(store, match_set, rng, noisy, |st, k| {
+                self.select::<true, false, _>(store, match_set, rng, noisy, sel, |st, k| {
                     let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
                     if dominated(st, match_set, k, threshold) {
                         // Dropped before the auction: it does not bid.
@@ -246,6 +295,7 @@ impl AuctionConfig {
         match_set: &[u32],
         rng: &mut Rng,
         noisy: bool,
+        sel: Selection,
         price: F,
     ) -> Option<Outcome>
     where
@@ -281,6 +331,11 @@ impl AuctionConfig {
                 }
             }
         }
+        // Roulette replaces the argmax after the loop, so `max` runs the SCS loop unchanged
+        // (same arithmetic, same RNG draws).
+        if let Selection::Roulette { power } = sel {
+            best = roulette(store, match_set, rng, power).or(best);
+        }
         best.map(|w| {
             let bid = store.bid[w];
             let payment = if NECESSITY {
@@ -297,10 +352,54 @@ impl AuctionConfig {
                 winner: w,
                 bid,
                 payment,
-                effective_bid: best_eb,
+                effective_bid: store.ebid[w],
             }
         })
     }
+}
+
+/// Roulette weight of an effective bid: max(EB, 0)^power (power 1 skips `powf`).
+#[inline]
+fn roulette_weight(ebid: f64, power: f64) -> f64 {
+    if ebid > 0.0 {
+        if power == 1.0 { ebid } else { ebid.powf(power) }
+    } else {
+        0.0
+    }
+}
+
+/// Draw a member of `match_set` with probability ∝ max(EB_k, 0)^power (the EBs just stored).
+/// `None` if no EB is positive (the caller's argmax is `None` then too) or if the weights
+/// overflow (the caller then keeps the argmax, the limit of a large power). Two passes over
+/// M, one uniform draw, no allocation.
+fn roulette(
+    store: &ClassifierStore,
+    match_set: &[u32],
+    rng: &mut Rng,
+    power: f64,
+) -> Option<usize> {
+    let total: f64 = match_set
+        .iter()
+        .map(|&k| roulette_weight(store.ebid[k as usize], power))
+        .sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return None;
+    }
+    let mut target = rng.random::<f64>() * total;
+    let mut last = None;
+    for &k in match_set {
+        let k = k as usize;
+        let w = roulette_weight(store.ebid[k], power);
+        if w > 0.0 {
+            if target < w {
+                return Some(k);
+            }
+            target -= w;
+            last = Some(k);
+        }
+    }
+    // Rounding left `target` just above the last weight: it is the last positive one.
+    last
 }
 
 fn mean_strength(store: &ClassifierStore, match_set: &[u32]) -> f64 {
@@ -394,5 +493,198 @@ impl RecentWins {
                 store.recent_rewarded[row] = store.recent_rewarded[row].saturating_sub(1);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::LcsConfig;
+    use crate::error::Error;
+    use crate::rng::seeded;
+    use crate::system::ClassifierSystem;
+
+    /// Four matching rules of strengths 10, 20, 40, 80 on message `11`, one that never matches
+    /// (`0#`, strength 500) and one matching rule at strength 0 (bid 0: never a bidder).
+    const RULES: [&str; 6] = [
+        "1#:00 10",
+        "#1:01 20",
+        "11:10 40",
+        "##:11 80",
+        "0#:00 500",
+        "1#:01 0",
+    ];
+    const DRAWS: usize = 6000;
+
+    fn lcs(selection: Selection, frozen_selection: Selection) -> ClassifierSystem {
+        let mut cfg = LcsConfig {
+            condition_len: 2,
+            action_len: 2,
+            ..LcsConfig::default()
+        };
+        cfg.auction.selection = selection;
+        cfg.auction.frozen_selection = frozen_selection;
+        ClassifierSystem::from_rules(cfg, &RULES, 7).unwrap()
+    }
+
+    /// Pearson's χ² of winner counts against P(i) ∝ S_i^power over the four bidders.
+    fn chi_square(counts: &[usize; 6], power: f64) -> f64 {
+        let weights = [10.0f64, 20.0, 40.0, 80.0].map(|s| s.powf(power));
+        let total: f64 = weights.iter().sum();
+        weights
+            .iter()
+            .zip(counts)
+            .map(|(w, &c)| {
+                let expected = DRAWS as f64 * w / total;
+                (c as f64 - expected).powi(2) / expected
+            })
+            .sum()
+    }
+
+    /// χ² with 3 degrees of freedom at p = 0.001.
+    const CHI2_3_999: f64 = 16.27;
+
+    #[test]
+    fn frozen_roulette_fires_in_proportion_to_bid_to_the_power() {
+        for power in [1.0, 2.0] {
+            let mut lcs = lcs(Selection::Max, Selection::Roulette { power });
+            lcs.set_learning(false);
+            let mut counts = [0usize; 6];
+            for _ in 0..DRAWS {
+                lcs.step(&[0b11]);
+                counts[lcs.winner()] += 1;
+                lcs.end_cycle();
+            }
+            assert_eq!(
+                counts[4] + counts[5],
+                0,
+                "non-bidders never win: {counts:?}"
+            );
+            let chi2 = chi_square(&counts, power);
+            assert!(chi2 < CHI2_3_999, "power {power}: χ² {chi2} for {counts:?}");
+            // The other power's proportions are far off: the test tells powers apart.
+            let wrong = chi_square(&counts, 3.0 - power);
+            assert!(wrong > 10.0 * CHI2_3_999, "power {power}: χ² vs {wrong}");
+            // The strongest rule does not always win (it would under `max`).
+            assert!(counts[3] < DRAWS - 500, "{counts:?}");
+        }
+    }
+
+    #[test]
+    fn learning_roulette_uses_the_effective_bids() {
+        // Without noise EB_i = B_i = 0.1·S_i, so P(i) ∝ S_i^power exactly.
+        let mut system = lcs(Selection::Roulette { power: 2.0 }, Selection::Max);
+        let mut config = system.config().auction;
+        config.bid_sigma = 0.0;
+        // One frozen step only to get M (a learning one would tax and floor the strengths).
+        system.set_learning(false);
+        system.step(&[0b11]);
+        let match_set = system.match_set().to_vec();
+        let mut store = system.store().clone();
+        let mut rng = seeded(3);
+        let mut counts = [0usize; 6];
+        for _ in 0..DRAWS {
+            let o = config.run(&mut store, &match_set, &mut rng, true).unwrap();
+            assert_eq!(o.bid, store.bid[o.winner]);
+            assert_eq!(o.payment, o.bid);
+            assert_eq!(o.effective_bid, store.ebid[o.winner]);
+            counts[o.winner] += 1;
+        }
+        assert_eq!(counts[4] + counts[5], 0, "{counts:?}");
+        let chi2 = chi_square(&counts, 2.0);
+        assert!(chi2 < CHI2_3_999, "χ² {chi2} for {counts:?}");
+        // Learning draws from `selection`, not `frozen_selection`: frozen stays the argmax.
+        let o = config.run(&mut store, &match_set, &mut rng, false).unwrap();
+        assert_eq!(o.winner, 3);
+    }
+
+    #[test]
+    fn max_is_the_scs_argmax_with_exactly_its_noise_draws() {
+        let system = lcs(Selection::Max, Selection::Max);
+        let config = system.config().auction;
+        let match_set: Vec<u32> = vec![0, 1, 2, 3, 5];
+        let mut store = system.store().clone();
+        for seed in 0..50 {
+            let mut rng = seeded(seed);
+            let mut replay = rng.clone();
+            let o = config.run(&mut store, &match_set, &mut rng, true).unwrap();
+            // One N(0, σ) per bidder with σ > 0, nothing else; the winner is the largest EB.
+            let ebs: Vec<f64> = match_set
+                .iter()
+                .map(|&k| 0.1 * store.strength[k as usize] + gaussian(&mut replay, 0.075))
+                .collect();
+            assert_eq!(rng, replay, "seed {seed}: the RNG stream moved differently");
+            let (arg, _) = ebs
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |b, (i, &e)| if e > b.1 { (i, e) } else { b },
+                );
+            assert_eq!(o.winner, match_set[arg] as usize, "seed {seed}");
+            assert_eq!(o.effective_bid, ebs[arg]);
+        }
+        // Frozen `max` draws nothing and picks the strongest.
+        let mut rng = seeded(1);
+        let untouched = rng.clone();
+        let o = config.run(&mut store, &match_set, &mut rng, false).unwrap();
+        assert_eq!((o.winner, rng), (3, untouched));
+    }
+
+    #[test]
+    fn roulette_without_a_positive_bid_is_no_winner() {
+        let system = lcs(Selection::roulette(), Selection::roulette());
+        let config = system.config().auction;
+        let mut store = system.store().clone();
+        let mut rng = seeded(1);
+        for noisy in [false, true] {
+            let mut c = config;
+            c.bid_sigma = 0.0;
+            assert_eq!(c.run(&mut store, &[5], &mut rng, noisy), None);
+            assert_eq!(c.run(&mut store, &[], &mut rng, noisy), None);
+        }
+    }
+
+    #[test]
+    fn selection_parses_defaults_and_validates() {
+        let c = LcsConfig::from_json("{}").unwrap();
+        assert_eq!(
+            (c.auction.selection, c.auction.frozen_selection),
+            (Selection::Max, Selection::Max)
+        );
+        let c = LcsConfig::from_json(
+            r#"{"auction": {"frozen_selection": {"kind": "roulette", "power": 4},
+                            "selection": {"kind": "roulette"}}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            c.auction.frozen_selection,
+            Selection::Roulette { power: 4.0 }
+        );
+        assert_eq!(c.auction.selection, Selection::roulette());
+        assert_eq!(LcsConfig::from_json(&c.to_json()).unwrap(), c);
+        for (key, power) in [
+            ("selection", "0"),
+            ("frozen_selection", "-1"),
+            ("selection", "0.0"),
+        ] {
+            let json =
+                format!(r#"{{"auction": {{"{key}": {{"kind": "roulette", "power": {power}}}}}}}"#);
+            let err = LcsConfig::from_json(&json).unwrap_err().to_string();
+            assert!(
+                err.contains(&format!("auction.{key}.power")) && err.contains("> 0"),
+                "{json}: {err}"
+            );
+        }
+        // Non-finite powers cannot come from JSON but can from code.
+        for power in [f64::INFINITY, f64::NAN] {
+            let mut c = LcsConfig::default();
+            c.auction.frozen_selection = Selection::Roulette { power };
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains("auction.frozen_selection.power"), "{err}");
+        }
+        let err = LcsConfig::from_json(r#"{"auction": {"selection": {"kind": "tournament"}}}"#)
+            .unwrap_err();
+        assert!(matches!(err, Error::Json(_)), "{err}");
     }
 }

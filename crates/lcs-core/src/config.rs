@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::auction::{AuctionConfig, AuctionRule};
+use crate::auction::{AuctionConfig, AuctionRule, Selection};
 use crate::bucket_brigade::PaymentConfig;
 use crate::condition::Rule;
 use crate::covering::Covering;
@@ -150,6 +150,14 @@ impl LcsConfig {
         finite("auction.ebid1", a.ebid1)?;
         finite("auction.ebid2", a.ebid2)?;
         self.validate_auction_rule()?;
+        for (field, sel) in [
+            ("auction.selection.power", a.selection),
+            ("auction.frozen_selection.power", a.frozen_selection),
+        ] {
+            if let Selection::Roulette { power } = sel {
+                positive(field, power)?;
+            }
+        }
         probability("tax.bid_tax", self.tax.bid_tax)?;
         probability("tax.life_tax", self.tax.life_tax)?;
         if let TaxRule::Enhanced {
