@@ -79,6 +79,16 @@ def experiment_level(key: str, value: dict[str, Any]) -> Edit:
     return edit
 
 
+def set_field(key: str, value: Any) -> Edit:
+    """An edit setting one experiment-level field (e.g. ``controller``)."""
+
+    def edit(cfg: dict[str, Any]) -> None:
+        cfg[key] = copy.deepcopy(value)
+
+    edit.__doc__ = f"{key} = {value}"
+    return edit
+
+
 ENHANCED_TAX = per_lcs("tax.rule", {"kind": "enhanced"})  # B11
 GATED_PAYMENT = per_lcs("payment.rule", {"kind": "gated"})  # B12
 ENHANCED_REWARD = experiment_level("reward", {"kind": "enhanced"})  # B13
@@ -149,6 +159,8 @@ _CONFIG_LIST: list[Config] = [
           "default hierarchy E: subset priority (B18)"),
     Selection("DH*", "best default-hierarchy approach of DA-DE", ("DA", "DB", "DC", "DD", "DE")),
     Selection("FULL", "all enhancements (= DH*)", ("DH*",)),
+    # Not in the thesis: the level a learning system has to beat, in the same worlds.
+    Stage("RANDOM", "random controller (baseline, same worlds as S0)", "S0", (set_field("controller", "random"),)),
 ]
 CONFIGS: dict[str, Config] = {c.name: c for c in _CONFIG_LIST}
 # The 15 concrete configurations of Appendix A, and the cumulative chain of the thesis.

@@ -62,6 +62,7 @@ from .experiments import (  # noqa: E402
 from .io import write_parquet, write_text  # noqa: E402
 from .plots import mean_sd as curve_mean_sd, plot_curves, plot_trajectory  # noqa: E402
 
+BASELINE = "RANDOM"  # the registry's random-controller configuration, shown for scale
 # The learning phase of each LCS (SPEC B19): where its GA calls and its learning iterations are.
 LEARNING_PHASE = {"l1": "A1", "l2": "A2", "l3": "A3", "c1": "B1", "c2": "B2"}
 DPI = 110
@@ -677,7 +678,7 @@ def enhancement_pairs(registry: dict[str, Any] = CONFIGS) -> list[tuple[str, str
     """``(before, after, what was added)`` for every single-enhancement step, then S0 -> FULL."""
     pairs = []
     for name, spec in registry.items():
-        if isinstance(spec, Stage) and spec.parent is not None:
+        if isinstance(spec, Stage) and spec.parent is not None and spec.enhancement:
             pairs.append((spec.parent, name, spec.enhancement))
     pairs.append(("S0", "FULL", "all enhancements"))
     return pairs
@@ -774,6 +775,9 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
     renderer = Renderer(study, out)
     chosen = [EXPERIMENTS[n] for n in (names or EXPERIMENTS)]
     requests = [r for e in chosen for r in experiment_requests(e, study)]
+    baseline = BASELINE in study.registry
+    if baseline:
+        requests += [(BASELINE, s) for s in study.seeds]
     study.prefetch(requests)  # every run at once, in parallel, selections in order of depth
     results = [renderer.experiment(e, figures=False) for e in chosen]
     # All figures in one batch, so that every worker process stays busy.
@@ -781,6 +785,18 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
     for r in results:
         r.figures = [next(drawn) for _ in r.spec.figures]
     effects = enhancement_effects(renderer)
+    random_level = ""
+    if baseline:
+        rnd = renderer.runs(BASELINE)
+        cells = ", ".join(f"{c.label} {_pm(*mean_sd(final_values(rnd.summary, c)))}" for c in TABLE_CURVES)
+        best = max(effects, key=lambda e: e.global_.mean_after)
+        vs = compare(final_values(rnd.summary, GLOBAL), final_values(renderer.runs(best.after.split(" ")[0]).summary,
+                                                                     GLOBAL))
+        random_level = (
+            f"<p>For scale, a random controller in the same worlds ({BASELINE}, not in the thesis): "
+            f"{html.escape(cells)}. The best configuration by mean P_global, {html.escape(best.after)}, "
+            f"{'beats' if vs.verdict() == 'helped' else 'falls below' if vs.verdict() == 'hurt' else 'does not differ significantly from'}"
+            f" the random controller on P_global (Δ {_diff_ci(vs)}, p {_p(vs.p)}).</p>")
     registry = study.registry
     selections = {n: renderer.runs(n).resolved for n, s in registry.items() if isinstance(s, Selection)}
     seconds = time.perf_counter() - t0
@@ -798,6 +814,7 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
         + "</nav>",
         "<h2 id='summary'>Summary: which enhancements helped</h2>",
         summary_html(effects, len(study.seeds)),
+        random_level,
         "<h3>Configurations</h3>",
         _html_table(pl.DataFrame([
             {"name": n, "definition": s.title,

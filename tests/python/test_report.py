@@ -72,6 +72,7 @@ def test_report_summary_names_every_enhancement(report: tuple[Path, Study]) -> N
         assert f"{after}" in summary and "→" in summary
     assert "Helped" in summary and "Hurt" in summary and "No significant effect" in summary
     assert "p (Welch)" in summary and "Cohen&#x27;s d" in summary
+    assert "a random controller in the same worlds (RANDOM" in summary
 
 
 def test_second_report_recomputes_nothing(report: tuple[Path, Study]) -> None:
