@@ -84,5 +84,47 @@ fn scs_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, match_and_bid, scs_step);
+/// Beyond L2: the 100,000 x 256-position store (care + value masks: 6.4 MB) matched per step,
+/// in bytes per second, next to a plain streaming read of a buffer of the same size (the
+/// machine's bandwidth at that size, the ceiling the match loop can reach).
+fn bandwidth(c: &mut Criterion) {
+    let mut group = c.benchmark_group("bandwidth");
+    group.warm_up_time(std::time::Duration::from_millis(300));
+    group.measurement_time(std::time::Duration::from_secs(1));
+    let (len, n) = (256usize, 100_000usize);
+    let mask_bytes = (n * 2 * len.div_ceil(64) * 8) as u64;
+    group.throughput(Throughput::Bytes(mask_bytes));
+    let config = LcsConfig {
+        condition_len: len,
+        action_len: 4,
+        population: n,
+        ..LcsConfig::default()
+    };
+    let mut lcs = ClassifierSystem::new(config, 1).unwrap();
+    lcs.set_learning(false);
+    let msgs = messages(len, 64);
+    group.bench_function("match_len256_n100000", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 63;
+            black_box(lcs.step(black_box(&msgs[i])))
+        })
+    });
+    let buffer: Vec<u64> = (0..mask_bytes / 8).collect();
+    group.bench_function("stream_read_same_bytes", |b| {
+        b.iter(|| {
+            // Four independent sums, so that the adds are not the bottleneck.
+            let mut acc = [0u64; 4];
+            for chunk in black_box(&buffer).chunks_exact(4) {
+                for k in 0..4 {
+                    acc[k] = acc[k].wrapping_add(chunk[k]);
+                }
+            }
+            black_box(acc)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, match_and_bid, scs_step, bandwidth);
 criterion_main!(benches);
