@@ -2,6 +2,9 @@
 //!
 //! Conditions are stored contiguously: row `i` owns words `i*W .. (i+1)*W` of `care` and `value`
 //! (W = `words_for(condition_len)`), so matching one message is one linear pass over two arrays.
+//! Short conditions (at most [`INDEX_MAX_LEN`] positions, as the robot's 4- and 2-bit LCSs have)
+//! also keep a [`MatchIndex`]: the match set of every possible message as a bit set, so matching
+//! reads |M| set bits instead of testing every row.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +36,30 @@ pub struct NewClassifier<'a> {
 
 /// `last_match_t` of a classifier that never matched.
 pub const NEVER: u64 = u64::MAX;
+
+/// Conditions of at most this many positions get a [`MatchIndex`] (2^len bit sets).
+pub const INDEX_MAX_LEN: usize = 8;
+
+/// Per possible message m (conditions of ≤ [`INDEX_MAX_LEN`] positions), the bit set of the rows
+/// whose condition matches m. Conditions change only at GA, covering and Mutespec events, each
+/// through `push` or `replace`, which update the row's bits (2^len tests); every cycle then
+/// reads M from one bit set. A cache derived from the conditions: not serialized (a
+/// deserialized store scans until `rebuild_match_index`), and never makes two stores unequal.
+#[derive(Debug, Clone, Default)]
+struct MatchIndex {
+    /// Rows indexed; the index is in use only while this equals the store's length.
+    rows: usize,
+    /// Words per message: ceil(rows / 64).
+    blocks: usize,
+    /// `bits[m * blocks + b]` bit k: row 64·b + k matches message m.
+    bits: Vec<u64>,
+}
+
+impl PartialEq for MatchIndex {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClassifierStore {
@@ -78,6 +105,8 @@ pub struct ClassifierStore {
     /// Number of valid slots (≤ window) and the next slot to write.
     pub(crate) hist_len: Vec<u8>,
     pub(crate) hist_head: Vec<u8>,
+    #[serde(skip)]
+    index: MatchIndex,
 }
 
 impl ClassifierStore {
@@ -114,6 +143,7 @@ impl ClassifierStore {
             hist_sign: Vec::new(),
             hist_len: Vec::with_capacity(capacity),
             hist_head: Vec::with_capacity(capacity),
+            index: MatchIndex::default(),
         }
     }
 
@@ -163,6 +193,14 @@ impl ClassifierStore {
         self.hist_sign.resize(self.hist_sign.len() + h, 0);
         self.hist_len.push(0);
         self.hist_head.push(0);
+        if self.indexable() {
+            if self.index.rows + 1 == self.len() && self.index.blocks == self.len().div_ceil(64) {
+                self.index.rows += 1;
+                self.index_row(self.len() - 1);
+            } else {
+                self.rebuild_match_index();
+            }
+        }
     }
 
     /// Overwrite row `i` with a new classifier (GA replacement, covering): fresh bookkeeping.
@@ -195,6 +233,56 @@ impl ClassifierStore {
         self.recent_rewarded[i] = 0;
         self.hist_len[i] = 0;
         self.hist_head[i] = 0;
+        if self.indexed() {
+            self.index_row(i);
+        }
+    }
+
+    /// Whether conditions are short enough for a [`MatchIndex`].
+    fn indexable(&self) -> bool {
+        self.condition_len <= INDEX_MAX_LEN
+    }
+
+    /// Whether the [`MatchIndex`] is built and current.
+    fn indexed(&self) -> bool {
+        self.indexable() && self.index.rows == self.len()
+    }
+
+    /// (Re)build the [`MatchIndex`] from the conditions (after deserialization; a no-op for
+    /// conditions longer than [`INDEX_MAX_LEN`]).
+    pub fn rebuild_match_index(&mut self) {
+        if !self.indexable() {
+            return;
+        }
+        let blocks = self.len().div_ceil(64);
+        self.index.rows = self.len();
+        self.index.blocks = blocks;
+        self.index.bits.clear();
+        self.index.bits.resize(blocks << self.condition_len, 0);
+        for i in 0..self.len() {
+            self.index_row(i);
+        }
+    }
+
+    /// Set row `i`'s bit in the bit set of each message its condition matches, clear it in
+    /// the others.
+    fn index_row(&mut self, i: usize) {
+        let (care, value) = (self.care[i], self.value[i]);
+        let (blocks, b, bit) = (self.index.blocks, i / 64, 1u64 << (i % 64));
+        for (m, word) in self
+            .index
+            .bits
+            .iter_mut()
+            .skip(b)
+            .step_by(blocks)
+            .enumerate()
+        {
+            if (m as u64 ^ value) & care == 0 {
+                *word |= bit;
+            } else {
+                *word &= !bit;
+            }
+        }
     }
 
     /// Record a win of row `i` on `message` with reinforcement sign `sign` in its ring buffer.
@@ -340,7 +428,16 @@ impl ClassifierStore {
         );
         out.clear();
         out.reserve(self.len());
-        if self.words == 1 {
+        if self.indexed() {
+            let m = (message[0] & condition::low_mask(self.condition_len)) as usize;
+            let blocks = self.index.blocks;
+            for (b, &bits) in self.index.bits[m * blocks..(m + 1) * blocks]
+                .iter()
+                .enumerate()
+            {
+                push_set_bits(bits, 64 * b as u32, out);
+            }
+        } else if self.words == 1 {
             match_single_word(&self.care, &self.value, message[0], out);
         } else {
             let w = self.words;
@@ -398,5 +495,113 @@ fn push_set_bits(mut bits: u64, base: u32, out: &mut Vec<u32>) {
     while bits != 0 {
         out.push(base + bits.trailing_zeros());
         bits &= bits - 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::RngExt;
+
+    use super::*;
+    use crate::rng::seeded;
+
+    fn random_row(rng: &mut crate::rng::Rng, len: usize) -> (u64, u64) {
+        let care = rng.random::<u64>() & rng.random::<u64>() & condition::low_mask(len);
+        (care, rng.random::<u64>() & care)
+    }
+
+    fn push_random(store: &mut ClassifierStore, rng: &mut crate::rng::Rng) {
+        let (care, value) = random_row(rng, store.condition_len);
+        store.push(&NewClassifier {
+            care: &[care],
+            value: &[value],
+            action: 0,
+            strength: 1.0,
+            origin: Origin::Initial,
+            birth_t: 0,
+        });
+    }
+
+    /// The match set by testing every row (the path without an index).
+    fn scanned(store: &ClassifierStore, m: u64) -> Vec<u32> {
+        (0..store.len() as u32)
+            .filter(|&i| store.matches(i as usize, &[m]))
+            .collect()
+    }
+
+    fn assert_index_matches_scan(store: &ClassifierStore, what: &str) {
+        let mut out = Vec::new();
+        for m in 0..1u64 << store.condition_len {
+            // Bits beyond the condition length are ignored.
+            store.match_into(&[m | 1 << 60], &mut out);
+            assert_eq!(out, scanned(store, m), "{what}: message {m:b}");
+        }
+    }
+
+    #[test]
+    fn match_index_follows_push_replace_and_deserialization() {
+        let mut rng = seeded(3);
+        for len in [1, 2, 4, 8] {
+            let mut store = ClassifierStore::new(len, 2, 0);
+            assert_index_matches_scan(&store, "empty");
+            // Pushes across several 64-row blocks.
+            for n in 0..150 {
+                push_random(&mut store, &mut rng);
+                if n % 37 == 0 || n == 63 || n == 64 {
+                    assert_index_matches_scan(&store, "push");
+                }
+            }
+            assert!(store.indexed());
+            for _ in 0..200 {
+                let i = rng.random_range(0..store.len());
+                let (care, value) = random_row(&mut rng, len);
+                store.replace(
+                    i,
+                    &NewClassifier {
+                        care: &[care],
+                        value: &[value],
+                        action: 1,
+                        strength: 2.0,
+                        origin: Origin::Ga,
+                        birth_t: 5,
+                    },
+                );
+            }
+            assert_index_matches_scan(&store, "replace");
+            // Deserialized: no index, the scan answers; replaces keep working; rebuild.
+            let bytes = postcard::to_stdvec(&store).unwrap();
+            let mut back: ClassifierStore = postcard::from_bytes(&bytes).unwrap();
+            assert!(!back.indexed());
+            assert_eq!(back, store);
+            assert_index_matches_scan(&back, "deserialized");
+            let (care, value) = random_row(&mut rng, len);
+            back.replace(
+                0,
+                &NewClassifier {
+                    care: &[care],
+                    value: &[value],
+                    action: 0,
+                    strength: 1.0,
+                    origin: Origin::Cover,
+                    birth_t: 9,
+                },
+            );
+            back.rebuild_match_index();
+            assert!(back.indexed());
+            assert_index_matches_scan(&back, "rebuilt");
+            push_random(&mut back, &mut rng);
+            assert_index_matches_scan(&back, "push after rebuild");
+        }
+    }
+
+    #[test]
+    fn long_conditions_are_scanned() {
+        let mut rng = seeded(4);
+        let mut store = ClassifierStore::new(INDEX_MAX_LEN + 1, 1, 10);
+        for _ in 0..10 {
+            push_random(&mut store, &mut rng);
+        }
+        assert!(!store.indexed());
+        assert_index_matches_scan(&store, "scan");
     }
 }

@@ -561,6 +561,7 @@ impl ClassifierSystem {
         let mut sys: ClassifierSystem =
             postcard::from_bytes(bytes).map_err(|e| Error::Checkpoint(e.to_string()))?;
         sys.config.validate()?;
+        sys.store.rebuild_match_index();
         sys.matched = vec![false; sys.store.len()];
         for &k in &sys.match_set {
             match sys.matched.get_mut(k as usize) {

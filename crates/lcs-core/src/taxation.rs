@@ -179,37 +179,142 @@ impl TaxConfig {
                 }
             }
         } else {
-            // Four partial sums break the serial dependency of one float accumulator.
+            // One pass, block by block: tax, then raise the block's rows below S_min (the bit
+            // set `below`, usually many rows already at the floor) in index order, so taxes
+            // and floor sums see exactly the order of the SCS's two passes. The tax loop is
+            // branch-free: rate = life + bid·[i ∈ M] (exact: bid·1 = bid, life + bid·0 = life,
+            // both finite), and four partial sums break the serial dependency of one float
+            // accumulator (row i adds to partial[i mod 4]).
             let mut partial = [0.0f64; 4];
-            let mut lowest = f64::INFINITY;
-            let mut chunks = strength.chunks_exact_mut(4).zip(matched.chunks_exact(4));
-            for (s4, m4) in &mut chunks {
-                for k in 0..4 {
-                    let t = if m4[k] { life + bid } else { life } * s4[k];
-                    partial[k] += t;
-                    s4[k] -= t;
-                    lowest = lowest.min(s4[k]);
+            let n = strength.len();
+            let body = n - n % 4;
+            let (s_body, s_tail) = strength.split_at_mut(body);
+            let (m_body, m_tail) = matched[..n].split_at(body);
+            for (sb, mb) in s_body.chunks_mut(64).zip(m_body.chunks(64)) {
+                let mut below = 0u64;
+                for (j, (s4, m4)) in sb.chunks_exact_mut(4).zip(mb.chunks_exact(4)).enumerate() {
+                    let mut nibble = 0u64;
+                    for k in 0..4 {
+                        let t = (life + bid * f64::from(u8::from(m4[k]))) * s4[k];
+                        partial[k] += t;
+                        s4[k] -= t;
+                        nibble |= u64::from(s4[k] < s_min) << k;
+                    }
+                    below |= nibble << (4 * j);
                 }
+                raise_to_floor(sb, below, s_min, &mut floor);
             }
             taxes += partial.iter().sum::<f64>();
-            let tail = strength.len() - strength.len() % 4;
-            for (s, &m) in strength[tail..].iter_mut().zip(&matched[tail..]) {
+            let mut below = 0u64;
+            for (k, (s, &m)) in s_tail.iter_mut().zip(m_tail).enumerate() {
                 let t = if m { life + bid } else { life } * *s;
                 taxes += t;
                 *s -= t;
-                lowest = lowest.min(*s);
+                below |= u64::from(*s < s_min) << k;
             }
-            // Floor pass only when some strength fell below S_min (rare).
-            if lowest < s_min {
-                for s in strength.iter_mut() {
-                    if *s < s_min {
-                        floor += s_min - *s;
-                        *s = s_min;
-                    }
-                }
-            }
+            raise_to_floor(s_tail, below, s_min, &mut floor);
         }
         ledger.taxes += taxes;
         ledger.floor_added += floor;
+    }
+}
+
+/// Raise the rows of `block` whose bit is set in `below` to `s_min`, in index order, adding
+/// what was raised to `floor`.
+#[inline]
+fn raise_to_floor(block: &mut [f64], mut below: u64, s_min: f64, floor: &mut f64) {
+    while below != 0 {
+        let s = &mut block[below.trailing_zeros() as usize];
+        *floor += s_min - *s;
+        *s = s_min;
+        below &= below - 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::RngExt;
+
+    use super::*;
+    use crate::rng::seeded;
+    use crate::store::{NewClassifier, Origin};
+
+    /// The SCS order the fused pass must reproduce bit for bit: the tax pass (row i adds its
+    /// tax to partial[i mod 4], rows past the last multiple of 4 to the total), then the floor
+    /// pass over all rows in index order.
+    fn two_pass(strength: &mut [f64], matched: &[bool], c: &TaxConfig, s_min: f64) -> (f64, f64) {
+        let rate = |m: bool| {
+            if m {
+                c.life_tax + c.bid_tax
+            } else {
+                c.life_tax
+            }
+        };
+        let mut partial = [0.0f64; 4];
+        let body = strength.len() - strength.len() % 4;
+        for (i, s) in strength[..body].iter_mut().enumerate() {
+            let t = rate(matched[i]) * *s;
+            partial[i % 4] += t;
+            *s -= t;
+        }
+        let mut taxes = partial.iter().sum::<f64>();
+        for (i, s) in strength.iter_mut().enumerate().skip(body) {
+            let t = rate(matched[i]) * *s;
+            taxes += t;
+            *s -= t;
+        }
+        let mut floor = 0.0;
+        for s in strength.iter_mut() {
+            if *s < s_min {
+                floor += s_min - *s;
+                *s = s_min;
+            }
+        }
+        (taxes, floor)
+    }
+
+    #[test]
+    fn standard_tax_equals_the_two_pass_order_bit_for_bit() {
+        let mut rng = seeded(7);
+        let config = TaxConfig::default();
+        let s_min = 0.1;
+        for n in [0usize, 1, 3, 4, 5, 63, 64, 65, 130, 300] {
+            let mut store = ClassifierStore::new(4, 4, n);
+            for _ in 0..n {
+                store.push(&NewClassifier {
+                    care: &[0],
+                    value: &[0],
+                    action: 0,
+                    strength: 1.0,
+                    origin: Origin::Initial,
+                    birth_t: 0,
+                });
+            }
+            for _round in 0..20 {
+                // A third of the rows at the floor (where they stay), others anywhere above.
+                for s in store.strength.iter_mut() {
+                    *s = if rng.random_bool(0.33) {
+                        s_min
+                    } else {
+                        s_min * (1.0 + 100.0 * rng.random::<f64>())
+                    };
+                }
+                let matched: Vec<bool> = (0..n).map(|_| rng.random_bool(0.2)).collect();
+                let match_set: Vec<u32> = (0..n as u32).filter(|&k| matched[k as usize]).collect();
+                let mut expected = store.strength.clone();
+                let (taxes, floor) = two_pass(&mut expected, &matched, &config, s_min);
+                let mut ledger = Ledger::default();
+                config.collect(&mut store, &matched, &match_set, 0, s_min, &mut ledger);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&store.strength), bits(&expected), "strengths, n = {n}");
+                assert_eq!(ledger.taxes.to_bits(), taxes.to_bits(), "taxes, n = {n}");
+                assert_eq!(
+                    ledger.floor_added.to_bits(),
+                    floor.to_bits(),
+                    "floor, n = {n}"
+                );
+                assert!(n < 8 || floor > 0.0, "the floor must be exercised");
+            }
+        }
     }
 }
