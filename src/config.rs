@@ -8,6 +8,7 @@
 //! shape). A misspelt key is an error.
 
 use lcs_core::LcsConfig;
+use lcs_core::auction::Selection;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use sim2d::WorldConfig;
@@ -49,8 +50,14 @@ impl LcsConfigs {
     /// rules take it over; 1,000 renews it about once, near SCS's own gaperiod of 5,000).
     pub const DEFAULT_GA_PERIOD: u64 = 1_000;
 
-    /// Defaults of one LCS of the hierarchy: SPEC B22 except the population (D1) and the GA
-    /// period (D2).
+    /// Winner selection of the robot's LCSs, learning and frozen alike (docs/DECISIONS.md D8):
+    /// bid-proportional roulette, P(i) ∝ max(EB_i, 0)^2 (Holland et al. 1986; CFS-C BidPow).
+    /// SPEC B9's argmax, deterministic when frozen, traps a frozen controller in absorbing
+    /// states (a wrong move into a wall repeats while the message stays the same, D5).
+    pub const DEFAULT_SELECTION: Selection = Selection::Roulette { power: 2.0 };
+
+    /// Defaults of one LCS of the hierarchy: SPEC B22 except the population (D1), the GA
+    /// period (D2) and the winner selection (D8).
     pub fn default_for(id: LcsId) -> LcsConfig {
         let (condition_len, action_len) = Self::shape(id);
         let base = LcsConfig::default();
@@ -58,6 +65,11 @@ impl LcsConfigs {
             condition_len,
             action_len,
             population: Self::default_population(id),
+            auction: lcs_core::auction::AuctionConfig {
+                selection: Self::DEFAULT_SELECTION,
+                frozen_selection: Self::DEFAULT_SELECTION,
+                ..base.auction
+            },
             ga: lcs_core::ga::GaConfig {
                 trigger: lcs_core::ga::GaTrigger::Period {
                     period: Self::DEFAULT_GA_PERIOD,

@@ -4,11 +4,11 @@
 //! after the calibration, and why each default is what it is.
 //!
 //! What S0 learns, asserted here: every basic behaviour (A1 chase&approach, A2 avoid, A3 escape)
-//! and the coordinators (P_coord) beat random; in the test phase C the system beats random when
-//! it keeps learning (`schedule.test_learning`). The frozen test phase ("fixing the system",
-//! the default) does NOT beat random: frozen deterministic reactive rules get trapped in
-//! absorbing states (a wrong move into a wall repeats forever while the message stays the
-//! same); docs/DECISIONS.md D5 has the diagnosis. Its figure is printed, not asserted.
+//! and the coordinators (P_coord) beat random, and so does the test phase C, both frozen ("fixing
+//! the system", the default) and with learning kept on (`schedule.test_learning`). The frozen
+//! phase beats random because the robot's LCSs pick their winner by bid-proportional roulette
+//! (docs/DECISIONS.md D8); with SPEC B9's deterministic argmax a frozen controller gets trapped
+//! in absorbing states (D5).
 
 use dlcs::config::ControllerKind;
 use dlcs::{Experiment, ExperimentConfig, Metric, Phase, Summary};
@@ -93,8 +93,10 @@ fn the_standard_dlcs_beats_random_on_every_behaviour() {
         global.0 > global.1 + 0.05,
         "C global, learning on {global:?}"
     );
-    // The frozen test phase is reported, not asserted (see the module docs).
-    let _ = global_frozen;
+    assert!(
+        global_frozen.0 > global_frozen.1 + 0.025,
+        "C global, frozen {global_frozen:?}"
+    );
     // The random controller is the baseline it claims to be: 1/8 of moves on target, C1 and C2
     // right half of the time.
     assert!((chase.1 - 0.125).abs() < 0.02 && (coord.1 - 0.5).abs() < 0.02);
