@@ -16,7 +16,9 @@ class AuctionConfig:
     cbid: float = 0.1
     ebid1: float = 1.0
     ebid2: float = 0.0
+    frozen_selection: dict[str, Any] = field(default_factory=lambda: {'kind': 'max'})
     rule: dict[str, Any] = field(default_factory=lambda: {'kind': 'standard'})
+    selection: dict[str, Any] = field(default_factory=lambda: {'kind': 'max'})
 
 
 @dataclass
@@ -99,11 +101,11 @@ class WorldConfig(ConfigMixin):
 
 @dataclass
 class ExperimentLcsConfig:
-    c1: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
-    c2: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
-    l1: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=300))
-    l2: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=90))
-    l3: LcsConfig = field(default_factory=lambda: LcsConfig(ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=180))
+    c1: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, auction=AuctionConfig(frozen_selection={'kind': 'roulette', 'power': 2.0}, selection={'kind': 'roulette', 'power': 2.0}), condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
+    c2: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=1, auction=AuctionConfig(frozen_selection={'kind': 'roulette', 'power': 2.0}, selection={'kind': 'roulette', 'power': 2.0}), condition_len=2, ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=10))
+    l1: LcsConfig = field(default_factory=lambda: LcsConfig(auction=AuctionConfig(frozen_selection={'kind': 'roulette', 'power': 2.0}, selection={'kind': 'roulette', 'power': 2.0}), ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=300))
+    l2: LcsConfig = field(default_factory=lambda: LcsConfig(auction=AuctionConfig(frozen_selection={'kind': 'roulette', 'power': 2.0}, selection={'kind': 'roulette', 'power': 2.0}), ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=90))
+    l3: LcsConfig = field(default_factory=lambda: LcsConfig(auction=AuctionConfig(frozen_selection={'kind': 'roulette', 'power': 2.0}, selection={'kind': 'roulette', 'power': 2.0}), ga=GaConfig(trigger={'kind': 'period', 'period': 1000}), population=180))
 
 
 @dataclass

@@ -36,16 +36,22 @@ fn run() -> Result<(), String> {
             }
             "--seed" => {
                 let v = value("--seed")?;
-                seed = v.parse().map_err(|_| format!("--seed {v}: expected an unsigned integer"))?;
+                seed = v
+                    .parse()
+                    .map_err(|_| format!("--seed {v}: expected an unsigned integer"))?;
             }
             "--iterations" => {
                 let v = value("--iterations")?;
-                iterations =
-                    Some(v.parse().map_err(|_| format!("--iterations {v}: expected an unsigned integer"))?);
+                iterations = Some(
+                    v.parse()
+                        .map_err(|_| format!("--iterations {v}: expected an unsigned integer"))?,
+                );
             }
             "--timing" => timing_only = true,
             "-h" | "--help" => {
-                println!("usage: dlcs-rs [--config FILE.toml|FILE.json] [--seed N] [--iterations N] [--timing]");
+                println!(
+                    "usage: dlcs-rs [--config FILE.toml|FILE.json] [--seed N] [--iterations N] [--timing]"
+                );
                 return Ok(());
             }
             other => return Err(format!("unknown argument '{other}' (see --help)")),
@@ -59,7 +65,10 @@ fn run() -> Result<(), String> {
     };
     let run_seconds = t0.elapsed().as_secs_f64();
     if timing_only {
-        println!("{}", serde_json::json!({ "iterations": ran, "run_seconds": run_seconds }));
+        println!(
+            "{}",
+            serde_json::json!({ "iterations": ran, "run_seconds": run_seconds })
+        );
         return Ok(());
     }
     let c = exp.curves();
