@@ -25,10 +25,27 @@ def cfg() -> dlcs.ExperimentConfig:
     return c
 
 
-def test_save_load_in_a_fresh_process_resumes_bit_identically(tmp_path: Path) -> None:
-    whole = Experiment(cfg(), seed=42)
+def all_strategies() -> dlcs.ExperimentConfig:
+    """Every enhancement on in every LCS, so that all their state goes through the checkpoint."""
+    c = cfg()
+    for name in ("l1", "l2", "l3", "c1", "c2"):
+        lcs = getattr(c.lcs, name)
+        lcs.tax.rule = {"kind": "enhanced"}
+        lcs.payment.rule = {"kind": "gated"}
+        lcs.ga.trigger = {"kind": "steady_state"}
+        lcs.covering = {"kind": "random"}
+        lcs.oscillation = {"kind": "mutespec"}
+        lcs.auction.rule = {"kind": "variance_sensitive"}
+    c.reward = {"kind": "enhanced"}
+    return dlcs.ExperimentConfig.from_dict(c.to_dict())
+
+
+@pytest.mark.parametrize("make", [cfg, all_strategies], ids=["defaults", "every-strategy"])
+def test_save_load_in_a_fresh_process_resumes_bit_identically(tmp_path: Path, make: object) -> None:
+    config = make()  # type: ignore[operator]
+    whole = Experiment(config, seed=42)
     whole.run(progress=False)
-    half = Experiment(cfg(), seed=42)
+    half = Experiment(config, seed=42)
     n = half.total_iterations // 2 + 17  # inside a phase
     half.run(n, progress=False)
     path = half.save(tmp_path / "half.dlcs")
