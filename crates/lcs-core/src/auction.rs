@@ -233,91 +233,119 @@ impl AuctionConfig {
         };
         // DH-A factor cbid·(0.25 + 0.75·spec/ℓ).
         let dh_a = |spec: f64| self.cbid * (0.25 + 0.75 * spec * inv_len);
+        // The columns the rules read, borrowed apart from the B and EB columns the loop
+        // writes, so that the loop keeps them in registers.
+        let cols = Columns {
+            strength: &store.strength,
+            specificity: &store.specificity,
+            variance: &store.variance,
+            care: &store.care,
+            words: store.words,
+        };
+        let (bids, ebids) = (&mut store.bid[..], &mut store.ebid[..]);
         match self.rule {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
                 let sigma = self.bid_sigma;
-                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let spec = f64::from(st.specificity[k]);
-                    let s = st.strength[k];
+                let price = |k: usize| {
+                    let spec = f64::from(cols.specificity[k]);
+                    let s = cols.strength[k];
                     let bid = self.cbid * (b1 + b2 * spec) * s;
-                    (bid, self.cbid * (e1 + e2 * spec) * s, sigma)
+                    (bid, self.cbid * (e1 + e2 * spec) * s)
+                };
+                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
+                    sigma
                 })
             }
             AuctionRule::Specificity => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
-                    (bid, bid, self.bid_sigma)
+                let price = |k: usize| {
+                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
+                    (bid, bid)
+                };
+                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
+                    self.bid_sigma
                 })
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let bid = self.cbid * st.strength[k];
-                    let br = (f64::from(st.specificity[k]) * inv_len).max(br_min);
-                    (bid, bid * br.powf(power), self.bid_sigma)
+                let price = |k: usize| {
+                    let bid = self.cbid * cols.strength[k];
+                    let br = (f64::from(cols.specificity[k]) * inv_len).max(br_min);
+                    (bid, bid * br.powf(power))
+                };
+                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
+                    self.bid_sigma
                 })
             }
             AuctionRule::Necessity => {
-                self.select::<false, true, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
-                    (bid, bid, self.bid_sigma)
+                let price = |k: usize| {
+                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
+                    (bid, bid)
+                };
+                self.select::<false, true>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
+                    self.bid_sigma
                 })
             }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => {
-                self.select::<false, false, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
-                    (bid, bid, beta_sigma * st.variance[k].sqrt())
+                let price = |k: usize| {
+                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
+                    (bid, bid)
+                };
+                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |k| {
+                    beta_sigma * cols.variance[k].sqrt()
                 })
             }
             AuctionRule::SubsetPriority { theta, .. } => {
-                let threshold = theta * mean_strength(store, match_set);
-                self.select::<true, false, _>(store, match_set, rng, noisy, sel, |st, k| {
-                    let bid = dh_a(f64::from(st.specificity[k])) * st.strength[k];
-                    if dominated(st, match_set, k, threshold) {
-                        // Dropped before the auction: it does not bid.
-                        (bid, f64::NAN, 0.0)
-                    } else {
-                        (bid, bid, self.bid_sigma)
-                    }
+                let threshold = theta * mean_strength(cols.strength, match_set);
+                let price = |k: usize| {
+                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
+                    // Dropped before the auction: it does not bid.
+                    let dropped = cols.dominated(match_set, k, threshold);
+                    (bid, if dropped { f64::NAN } else { bid })
+                };
+                self.select::<true, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
+                    self.bid_sigma
                 })
             }
         }
     }
 
-    /// The shared auction loop: `price(store, k)` gives (B_k, deterministic EB_k, noise σ_k).
-    /// With `FILTER` an EB of NaN means "not in the auction" (stored as 0); with `NECESSITY` the
-    /// winner pays min(B_w, largest B of the others). Both are compile-time, so the standard
-    /// rule's loop carries neither test.
+    /// The shared auction loop: `price(k)` gives (B_k, deterministic EB_k), `sigma(k)` the
+    /// noise σ_k; B and EB are stored in `bids` and `ebids`. With `FILTER` an EB of NaN means
+    /// "not in the auction" (stored as 0); with `NECESSITY` the winner pays min(B_w, largest B
+    /// of the others). Both are compile-time, so the standard rule's loop carries neither test.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn select<const FILTER: bool, const NECESSITY: bool, F>(
+    fn select<const FILTER: bool, const NECESSITY: bool>(
         &self,
-        store: &mut ClassifierStore,
+        bids: &mut [f64],
+        ebids: &mut [f64],
         match_set: &[u32],
         rng: &mut Rng,
         noisy: bool,
         sel: Selection,
-        price: F,
-    ) -> Option<Outcome>
-    where
-        F: Fn(&ClassifierStore, usize) -> (f64, f64, f64),
-    {
+        price: impl Fn(usize) -> (f64, f64),
+        sigma: impl Fn(usize) -> f64,
+    ) -> Option<Outcome> {
         let mut best: Option<usize> = None;
         let mut best_eb = 0.0;
         // Largest and second-largest B among the bidders (necessity auction only).
         let (mut top_b, mut top_k, mut second_b) =
             (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
+        // A local copy of the generator lets the loop keep its state in registers.
+        let mut noise = rng.clone();
         for &k in match_set {
             let k = k as usize;
-            let (bid, mut ebid, sigma) = price(store, k);
-            store.bid[k] = bid;
+            let (bid, mut ebid) = price(k);
+            bids[k] = bid;
             if FILTER && ebid.is_nan() {
-                store.ebid[k] = 0.0;
+                ebids[k] = 0.0;
                 continue;
             }
+            let sigma = sigma(k);
             if noisy && sigma > 0.0 {
-                ebid += gaussian(rng, sigma);
+                ebid += gaussian(&mut noise, sigma);
             }
-            store.ebid[k] = ebid;
+            ebids[k] = ebid;
             if ebid > best_eb {
                 best_eb = ebid;
                 best = Some(k);
@@ -331,13 +359,14 @@ impl AuctionConfig {
                 }
             }
         }
+        *rng = noise;
         // Roulette replaces the argmax after the loop, so `max` runs the SCS loop unchanged
         // (same arithmetic, same RNG draws).
         if let Selection::Roulette { power } = sel {
-            best = roulette(store, match_set, rng, power).or(best);
+            best = roulette(ebids, match_set, rng, power).or(best);
         }
         best.map(|w| {
-            let bid = store.bid[w];
+            let bid = bids[w];
             let payment = if NECESSITY {
                 let others = if top_k == w { second_b } else { top_b };
                 if others.is_finite() {
@@ -352,8 +381,40 @@ impl AuctionConfig {
                 winner: w,
                 bid,
                 payment,
-                effective_bid: store.ebid[w],
+                effective_bid: ebids[w],
             }
+        })
+    }
+}
+
+/// The store columns the auction rules read.
+struct Columns<'a> {
+    strength: &'a [f64],
+    specificity: &'a [u32],
+    variance: &'a [f64],
+    care: &'a [u64],
+    words: usize,
+}
+
+impl Columns<'_> {
+    fn care(&self, i: usize) -> &[u64] {
+        &self.care[i * self.words..(i + 1) * self.words]
+    }
+
+    /// DH-E: does some other strong s ∈ M have cond(s) ⊂ cond(g)? Both match the same message,
+    /// so they agree wherever both are specific, and the strict-subset test reduces to
+    /// care(g) ⊊ care(s).
+    fn dominated(&self, match_set: &[u32], g: usize, threshold: f64) -> bool {
+        let spec_g = self.specificity[g];
+        let care_g = self.care(g);
+        match_set.iter().any(|&s| {
+            let s = s as usize;
+            self.specificity[s] > spec_g
+                && self.strength[s] >= threshold
+                && care_g
+                    .iter()
+                    .zip(self.care(s))
+                    .all(|(&cg, &cs)| cg & !cs == 0)
         })
     }
 }
@@ -372,15 +433,10 @@ fn roulette_weight(ebid: f64, power: f64) -> f64 {
 /// `None` if no EB is positive (the caller's argmax is `None` then too) or if the weights
 /// overflow (the caller then keeps the argmax, the limit of a large power). Two passes over
 /// M, one uniform draw, no allocation.
-fn roulette(
-    store: &ClassifierStore,
-    match_set: &[u32],
-    rng: &mut Rng,
-    power: f64,
-) -> Option<usize> {
+fn roulette(ebids: &[f64], match_set: &[u32], rng: &mut Rng, power: f64) -> Option<usize> {
     let total: f64 = match_set
         .iter()
-        .map(|&k| roulette_weight(store.ebid[k as usize], power))
+        .map(|&k| roulette_weight(ebids[k as usize], power))
         .sum();
     if !(total > 0.0 && total.is_finite()) {
         return None;
@@ -389,7 +445,7 @@ fn roulette(
     let mut last = None;
     for &k in match_set {
         let k = k as usize;
-        let w = roulette_weight(store.ebid[k], power);
+        let w = roulette_weight(ebids[k], power);
         if w > 0.0 {
             if target < w {
                 return Some(k);
@@ -402,29 +458,12 @@ fn roulette(
     last
 }
 
-fn mean_strength(store: &ClassifierStore, match_set: &[u32]) -> f64 {
+fn mean_strength(strength: &[f64], match_set: &[u32]) -> f64 {
     if match_set.is_empty() {
         return 0.0;
     }
-    let sum: f64 = match_set.iter().map(|&k| store.strength[k as usize]).sum();
+    let sum: f64 = match_set.iter().map(|&k| strength[k as usize]).sum();
     sum / match_set.len() as f64
-}
-
-/// DH-E: does some other strong s ∈ M have cond(s) ⊂ cond(g)? Both match the same message, so
-/// they agree wherever both are specific, and the strict-subset test reduces to
-/// care(g) ⊊ care(s).
-fn dominated(store: &ClassifierStore, match_set: &[u32], g: usize, threshold: f64) -> bool {
-    let spec_g = store.specificity[g];
-    let care_g = store.care(g);
-    match_set.iter().any(|&s| {
-        let s = s as usize;
-        store.specificity[s] > spec_g
-            && store.strength[s] >= threshold
-            && care_g
-                .iter()
-                .zip(store.care(s))
-                .all(|(&cg, &cs)| cg & !cs == 0)
-    })
 }
 
 /// DH-E's GA/covering replacement protection: ≥ `w_min` recent wins with a reward ratio

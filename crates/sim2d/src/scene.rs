@@ -24,6 +24,10 @@ use crate::layout::{Layout, Obstacle, Rect};
 /// Most leaves a [`Near`] list holds; beyond it queries fall back to the whole compound.
 const NEAR_CAP: usize = 48;
 
+/// Slack of the segment-box test of [`Near::cast`]: far above the rounding of a hit point
+/// (about 1e-14 in a 40-unit arena), so a leaf the ray cast would hit is never skipped.
+const SEGMENT_MARGIN: Real = 1e-6;
+
 /// Grid spacing of the scan that proves the object has somewhere to (re)spawn.
 const SPOT_SCAN_STEP: Real = 0.25;
 
@@ -129,15 +133,24 @@ impl Near {
         near
     }
 
-    /// First hit of the ray within `max` against the gathered leaves of `c`.
+    /// First hit of the ray within `max` against the gathered leaves of `c`. A leaf whose box
+    /// misses the box of the segment (grown by [`SEGMENT_MARGIN`]) cannot be hit, so it is
+    /// skipped without its (dynamically dispatched) ray cast; the others are cast as before.
     #[inline]
     fn cast(&self, c: &Compound, ray: &Ray, max: Real) -> Option<Real> {
         if self.overflow {
             return c.cast_ray(&Pose::IDENTITY, ray, max, true);
         }
-        let shapes = c.shapes();
+        let end = ray.origin + max * ray.dir;
+        let lo = ray.origin.min(end) - Vector::splat(SEGMENT_MARGIN);
+        let hi = ray.origin.max(end) + Vector::splat(SEGMENT_MARGIN);
+        let (shapes, aabbs) = (c.shapes(), c.aabbs());
         self.idx[..self.len]
             .iter()
+            .filter(|&&i| {
+                let b = &aabbs[i as usize];
+                b.mins.x <= hi.x && lo.x <= b.maxs.x && b.mins.y <= hi.y && lo.y <= b.maxs.y
+            })
             .filter_map(|&i| {
                 let (pose, shape) = &shapes[i as usize];
                 shape.cast_ray(pose, ray, max, true)
@@ -402,6 +415,16 @@ mod tests {
                 near.sweep_hits(p, u, max),
                 ray.is_some(),
                 "near list at {p:?}"
+            );
+            // The near list (with its segment-box filter) finds exactly the compound's first
+            // hit of a range ray.
+            let range = s
+                .robot_statics
+                .cast_ray(&Pose::IDENTITY, &Ray::new(p, u), max, true);
+            assert_eq!(
+                near.ray(p, u, max).map(f64::to_bits),
+                range.map(f64::to_bits),
+                "range ray at {p:?} along {u:?}"
             );
             match (reference, ray) {
                 (Some(a), Some(b)) => {
