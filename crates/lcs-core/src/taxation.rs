@@ -191,8 +191,10 @@ impl TaxConfig {
             let (s_body, s_tail) = strength.split_at_mut(body);
             let (m_body, m_tail) = matched[..n].split_at(body);
             for (sb, mb) in s_body.chunks_mut(64).zip(m_body.chunks(64)) {
+                // Each chunk's 4 bits enter at the top and move down 4 per chunk (constant
+                // shifts); after the block, row i's bit is bit i.
                 let mut below = 0u64;
-                for (j, (s4, m4)) in sb.chunks_exact_mut(4).zip(mb.chunks_exact(4)).enumerate() {
+                for (s4, m4) in sb.chunks_exact_mut(4).zip(mb.chunks_exact(4)) {
                     let mut nibble = 0u64;
                     for k in 0..4 {
                         let t = (life + bid * f64::from(u8::from(m4[k]))) * s4[k];
@@ -200,8 +202,9 @@ impl TaxConfig {
                         s4[k] -= t;
                         nibble |= u64::from(s4[k] < s_min) << k;
                     }
-                    below |= nibble << (4 * j);
+                    below = below >> 4 | nibble << 60;
                 }
+                below >>= 64 - sb.len();
                 raise_to_floor(sb, below, s_min, &mut floor);
             }
             taxes += partial.iter().sum::<f64>();
