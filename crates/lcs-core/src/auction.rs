@@ -213,6 +213,13 @@ pub struct Outcome {
     pub effective_bid: f64,
 }
 
+/// Reusable buffers of the auction (the roulette's weights), so that a classifier system's
+/// step allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct AuctionScratch {
+    weights: Vec<f64>,
+}
+
 impl AuctionConfig {
     /// Compute B and EB for every member of `match_set` (stored in the store, as SCS does) and
     /// return the winner, or `None` if no effective bid is positive. `noisy = false` (frozen)
@@ -224,6 +231,18 @@ impl AuctionConfig {
         match_set: &[u32],
         rng: &mut Rng,
         noisy: bool,
+    ) -> Option<Outcome> {
+        self.run_with(store, match_set, rng, noisy, &mut AuctionScratch::default())
+    }
+
+    /// [`AuctionConfig::run`] with reusable buffers (no allocation once they have grown).
+    pub fn run_with(
+        &self,
+        store: &mut ClassifierStore,
+        match_set: &[u32],
+        rng: &mut Rng,
+        noisy: bool,
+        scratch: &mut AuctionScratch,
     ) -> Option<Outcome> {
         let inv_len = 1.0 / store.condition_len as f64;
         let sel = if noisy {
@@ -253,18 +272,34 @@ impl AuctionConfig {
                     let bid = self.cbid * (b1 + b2 * spec) * s;
                     (bid, self.cbid * (e1 + e2 * spec) * s)
                 };
-                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
-                    sigma
-                })
+                self.select::<false, false>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |_| sigma,
+                )
             }
             AuctionRule::Specificity => {
                 let price = |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
-                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
-                    self.bid_sigma
-                })
+                self.select::<false, false>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |_| self.bid_sigma,
+                )
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
                 let price = |k: usize| {
@@ -272,27 +307,51 @@ impl AuctionConfig {
                     let br = (f64::from(cols.specificity[k]) * inv_len).max(br_min);
                     (bid, bid * br.powf(power))
                 };
-                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
-                    self.bid_sigma
-                })
+                self.select::<false, false>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |_| self.bid_sigma,
+                )
             }
             AuctionRule::Necessity => {
                 let price = |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
-                self.select::<false, true>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
-                    self.bid_sigma
-                })
+                self.select::<false, true>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |_| self.bid_sigma,
+                )
             }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => {
                 let price = |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
-                self.select::<false, false>(bids, ebids, match_set, rng, noisy, sel, price, |k| {
-                    beta_sigma * cols.variance[k].sqrt()
-                })
+                self.select::<false, false>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |k| beta_sigma * cols.variance[k].sqrt(),
+                )
             }
             AuctionRule::SubsetPriority { theta, .. } => {
                 let threshold = theta * mean_strength(cols.strength, match_set);
@@ -302,9 +361,17 @@ impl AuctionConfig {
                     let dropped = cols.dominated(match_set, k, threshold);
                     (bid, if dropped { f64::NAN } else { bid })
                 };
-                self.select::<true, false>(bids, ebids, match_set, rng, noisy, sel, price, |_| {
-                    self.bid_sigma
-                })
+                self.select::<true, false>(
+                    bids,
+                    ebids,
+                    match_set,
+                    rng,
+                    noisy,
+                    sel,
+                    scratch,
+                    price,
+                    |_| self.bid_sigma,
+                )
             }
         }
     }
@@ -323,6 +390,7 @@ impl AuctionConfig {
         rng: &mut Rng,
         noisy: bool,
         sel: Selection,
+        scratch: &mut AuctionScratch,
         price: impl Fn(usize) -> (f64, f64),
         sigma: impl Fn(usize) -> f64,
     ) -> Option<Outcome> {
@@ -363,7 +431,7 @@ impl AuctionConfig {
         // Roulette replaces the argmax after the loop, so `max` runs the SCS loop unchanged
         // (same arithmetic, same RNG draws).
         if let Selection::Roulette { power } = sel {
-            best = roulette(ebids, match_set, rng, power).or(best);
+            best = roulette(ebids, match_set, rng, power, &mut scratch.weights).or(best);
         }
         best.map(|w| {
             let bid = bids[w];
@@ -432,26 +500,34 @@ fn roulette_weight(ebid: f64, power: f64) -> f64 {
 /// Draw a member of `match_set` with probability ∝ max(EB_k, 0)^power (the EBs just stored).
 /// `None` if no EB is positive (the caller's argmax is `None` then too) or if the weights
 /// overflow (the caller then keeps the argmax, the limit of a large power). Two passes over
-/// M, one uniform draw, no allocation.
-fn roulette(ebids: &[f64], match_set: &[u32], rng: &mut Rng, power: f64) -> Option<usize> {
-    let total: f64 = match_set
-        .iter()
-        .map(|&k| roulette_weight(ebids[k as usize], power))
-        .sum();
+/// M, one uniform draw; `weights` is reused.
+fn roulette(
+    ebids: &[f64],
+    match_set: &[u32],
+    rng: &mut Rng,
+    power: f64,
+    weights: &mut Vec<f64>,
+) -> Option<usize> {
+    // The weights of the first pass are kept for the second: `powf` once per member.
+    weights.clear();
+    weights.extend(
+        match_set
+            .iter()
+            .map(|&k| roulette_weight(ebids[k as usize], power)),
+    );
+    let total: f64 = weights.iter().sum();
     if !(total > 0.0 && total.is_finite()) {
         return None;
     }
     let mut target = rng.random::<f64>() * total;
     let mut last = None;
-    for &k in match_set {
-        let k = k as usize;
-        let w = roulette_weight(ebids[k], power);
+    for (&k, &w) in match_set.iter().zip(weights.iter()) {
         if w > 0.0 {
             if target < w {
-                return Some(k);
+                return Some(k as usize);
             }
             target -= w;
-            last = Some(k);
+            last = Some(k as usize);
         }
     }
     // Rounding left `target` just above the last weight: it is the last positive one.
@@ -582,6 +658,27 @@ mod tests {
 
     /// χ² with 3 degrees of freedom at p = 0.001.
     const CHI2_3_999: f64 = 16.27;
+
+    #[test]
+    fn reused_scratch_draws_exactly_what_a_fresh_one_draws() {
+        let system = lcs(Selection::roulette(), Selection::Max);
+        let config = AuctionConfig {
+            selection: Selection::Roulette { power: 2.0 },
+            ..system.config().auction
+        };
+        let (mut a, mut b) = (system.store().clone(), system.store().clone());
+        let (mut rng_a, mut rng_b) = (seeded(11), seeded(11));
+        let mut scratch = AuctionScratch::default();
+        let sets: [&[u32]; 3] = [&[0, 1, 2, 3, 5], &[3], &[1, 2]];
+        for round in 0..300 {
+            let m = sets[round % 3];
+            let reused = config.run_with(&mut a, m, &mut rng_a, true, &mut scratch);
+            let fresh = config.run(&mut b, m, &mut rng_b, true);
+            assert_eq!(reused, fresh, "round {round}");
+        }
+        assert_eq!(a, b);
+        assert_eq!(rng_a, rng_b);
+    }
 
     #[test]
     fn frozen_roulette_fires_in_proportion_to_bid_to_the_power() {

@@ -10,7 +10,7 @@
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
-use crate::auction::{AuctionRule, RecentWins};
+use crate::auction::{AuctionRule, AuctionScratch, RecentWins};
 use crate::condition::{self, Rule, words_for};
 use crate::config::LcsConfig;
 use crate::covering::{self, CoverCtx, CoverScratch, Covering};
@@ -99,6 +99,8 @@ pub struct ClassifierSystem {
     ga_scratch: GaScratch,
     #[serde(skip)]
     cover_scratch: CoverScratch,
+    #[serde(skip)]
+    auction_scratch: AuctionScratch,
 }
 
 impl ClassifierSystem {
@@ -171,6 +173,7 @@ impl ClassifierSystem {
             recent,
             steady,
             cover_scratch: CoverScratch::default(),
+            auction_scratch: AuctionScratch::default(),
             config,
             store,
             rng,
@@ -243,11 +246,12 @@ impl ClassifierSystem {
         }
 
         // 1. auction (B9, B18); bid noise only when learning.
-        let outcome = self.config.auction.run(
+        let outcome = self.config.auction.run_with(
             &mut self.store,
             &self.match_set,
             &mut self.rng,
             self.learning,
+            &mut self.auction_scratch,
         );
         let (winner, payment, fallback) = match outcome {
             Some(o) => (o.winner, o.payment, false),
