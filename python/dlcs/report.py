@@ -696,6 +696,14 @@ class Effect:
         return self.comparisons["global"]
 
 
+def best_configuration(effects: Sequence[Effect]) -> tuple[str, float, float]:
+    """(name, mean, SD) of the highest mean final P_global among S0 and every enhanced config."""
+    first = effects[0]
+    candidates = [(first.before, first.global_.mean_before, first.global_.sd_before)]
+    candidates += [(e.after, e.global_.mean_after, e.global_.sd_after) for e in effects]
+    return max(candidates, key=lambda c: c[1])
+
+
 def enhancement_effects(renderer: Renderer) -> list[Effect]:
     effects = []
     for before, after, what in enhancement_pairs(renderer.study.registry):
@@ -761,9 +769,9 @@ def summary_html(effects: Sequence[Effect], runs: int) -> str:
         f"<li><b>Hurt</b>: {html.escape(names(hurt))}</li>"
         f"<li><b>No significant effect</b>: {html.escape(names(flat))}</li></ul>"
     )
-    best = max(effects, key=lambda e: e.global_.mean_after)
-    text += (f"<p>Highest mean final P_global of any configuration: {html.escape(best.after)} "
-             f"{best.global_.mean_after:.3f} ± {best.global_.sd_after:.3f}; the standard system S0: "
+    best_name, best_mean, best_sd = best_configuration(effects)
+    text += (f"<p>Highest mean final P_global of any configuration: {html.escape(best_name)} "
+             f"{best_mean:.3f} ± {best_sd:.3f}; the standard system S0: "
              f"{effects[0].global_.mean_before:.3f} ± {effects[0].global_.sd_before:.3f}.</p>")
     return text + _html_table(pl.DataFrame(rows), classes)
 
@@ -789,12 +797,12 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
     if baseline:
         rnd = renderer.runs(BASELINE)
         cells = ", ".join(f"{c.label} {_pm(*mean_sd(final_values(rnd.summary, c)))}" for c in TABLE_CURVES)
-        best = max(effects, key=lambda e: e.global_.mean_after)
-        vs = compare(final_values(rnd.summary, GLOBAL), final_values(renderer.runs(best.after.split(" ")[0]).summary,
+        best_name = best_configuration(effects)[0]
+        vs = compare(final_values(rnd.summary, GLOBAL), final_values(renderer.runs(best_name.split(" ")[0]).summary,
                                                                      GLOBAL))
         random_level = (
             f"<p>For scale, a random controller in the same worlds ({BASELINE}, not in the thesis): "
-            f"{html.escape(cells)}. The best configuration by mean P_global, {html.escape(best.after)}, "
+            f"{html.escape(cells)}. The best configuration by mean P_global, {html.escape(best_name)}, "
             f"{'beats' if vs.verdict() == 'helped' else 'falls below' if vs.verdict() == 'hurt' else 'does not differ significantly from'}"
             f" the random controller on P_global (Δ {_diff_ci(vs)}, p {_p(vs.p)}).</p>")
     registry = study.registry
