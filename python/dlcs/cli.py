@@ -174,11 +174,17 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _study_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", type=Path, help="base experiment config (TOML) the enhancements are applied to")
-    p.add_argument("--runs", type=int, default=15, help="runs per configuration (default 15)")
-    p.add_argument("--seed", type=int, default=1000, help="seed of the first run (default 1000)")
-    p.add_argument("--out", type=Path, default=Path("out"), help="output folder; runs are cached in OUT/runs")
+def _common_options(
+    p: argparse.ArgumentParser,
+    config_help: str = "base experiment config (TOML) the enhancements are applied to",
+    runs_help: str = "runs per configuration (default 15)",
+    out_help: str = "output folder; runs are cached in OUT/runs",
+) -> None:
+    """The options `run`, `experiment` and `report` share (read by `_load_config`)."""
+    p.add_argument("--config", type=Path, help=config_help)
+    p.add_argument("--runs", type=int, default=15, help=runs_help)
+    p.add_argument("--seed", type=int, default=1000, help="seed of the first run; run r uses seed+r (default 1000)")
+    p.add_argument("--out", type=Path, default=Path("out"), help=out_help)
     p.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
     p.add_argument("--profile", choices=["standard", "thesis"], help="phase lengths: standard 5,000 or thesis 1,500")
     p.add_argument("--phase-length", type=int, help="iterations per phase (overrides the profile)")
@@ -198,20 +204,14 @@ def build_parser() -> argparse.ArgumentParser:
         "globally (mean ± SD over runs) next to a random controller; write curves, summary and "
         "events as parquet, the config as TOML, curve plots and a test-phase trajectory plot.",
     )
-    run.add_argument("--config", type=Path, help="experiment config (TOML); fields not given keep their defaults")
-    run.add_argument("--runs", type=int, default=15, help="number of runs (default 15)")
-    run.add_argument("--seed", type=int, default=1000, help="seed of the first run; run r uses seed+r (default 1000)")
-    run.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
-    run.add_argument("--jobs", type=int, default=0, help="worker processes (default: all cores)")
-    run.add_argument("--profile", choices=["standard", "thesis"], help="phase lengths: standard 5,000 or thesis 1,500")
-    run.add_argument("--phase-length", type=int, help="iterations per phase (overrides the profile)")
+    _common_options(run, config_help="experiment config (TOML); fields not given keep their defaults",
+                    runs_help="number of runs (default 15)", out_help="output folder (default out/)")
     run.add_argument("--no-baseline", dest="baseline", action="store_false",
                      help="skip the random-controller baseline column")
     run.add_argument("--checkpoint-every", type=int, metavar="K",
                      help="save each run every K iterations under OUT/checkpoints/seed-N/ (newest 3 kept)")
     run.add_argument("--resume", type=Path, metavar="DIR",
                      help="resume the runs of an earlier `dlcs run --out DIR` from their newest checkpoints")
-    run.add_argument("--quiet", action="store_true", help="no progress bars")
     run.set_defaults(func=cmd_run)
 
     sw = sub.add_parser(
@@ -237,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     exp.add_argument("name", nargs="?", help="experiment name, e.g. E5.1 (see --list)")
     exp.add_argument("--list", action="store_true", help="list every experiment with its title, tables and figures")
-    _study_options(exp)
+    _common_options(exp)
     exp.set_defaults(func=cmd_experiment)
 
     rep = sub.add_parser(
@@ -247,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
         "self-contained HTML report with a summary of the enhancements' effects, every table and "
         "every figure (PNGs in OUT/figures).",
     )
-    _study_options(rep)
+    _common_options(rep)
     rep.set_defaults(func=cmd_report)
     return parser
 
