@@ -93,8 +93,9 @@ pub struct ClassifierSystem {
     /// This cycle's M (checkpointed: the niche GA at the end of the cycle reads it).
     match_set: Vec<u32>,
     // Scratch (rebuilt on demand after deserialization).
+    /// The SCS matchflag per row, 1.0 for members of M, else 0.0 (the tax pass multiplies by it).
     #[serde(skip)]
-    matched: Vec<bool>,
+    match_flag: Vec<f64>,
     #[serde(skip)]
     ga_scratch: GaScratch,
     #[serde(skip)]
@@ -185,7 +186,7 @@ impl ClassifierSystem {
             old_winner: 0,
             learning: true,
             match_set: Vec::with_capacity(n),
-            matched: vec![false; n],
+            match_flag: vec![0.0; n],
             ga_scratch: GaScratch::default(),
         })
     }
@@ -209,19 +210,19 @@ impl ClassifierSystem {
     /// Panics if `message` has the wrong number of words.
     pub fn step(&mut self, message: &[u64]) -> u64 {
         let n = self.store.len();
-        if self.matched.len() != n {
-            self.matched.clear();
-            self.matched.resize(n, false);
+        if self.match_flag.len() != n {
+            self.match_flag.clear();
+            self.match_flag.resize(n, 0.0);
         }
         for &k in &self.match_set {
-            self.matched[k as usize] = false;
+            self.match_flag[k as usize] = 0.0;
         }
         self.store.match_into(message, &mut self.match_set);
         self.message.copy_from_slice(message);
         let t = self.counters.cycles;
         for &k in &self.match_set {
             let k = k as usize;
-            self.matched[k] = true;
+            self.match_flag[k] = 1.0;
             self.store.n_match[k] += 1;
             self.store.last_match_t[k] = t;
         }
@@ -283,7 +284,7 @@ impl ClassifierSystem {
             // 2. taxcollector, 3. clearinghouse (B10, B11, B12).
             self.config.tax.collect(
                 &mut self.store,
-                &self.matched,
+                &self.match_flag,
                 &self.match_set,
                 t,
                 s_min,
@@ -336,8 +337,8 @@ impl ClassifierSystem {
             self.store.n_match[k] = 1;
             self.store.last_match_t[k] = t;
             // A replaced member of M (weak-match trigger) is already listed.
-            if !self.matched[k] {
-                self.matched[k] = true;
+            if self.match_flag[k] == 0.0 {
+                self.match_flag[k] = 1.0;
                 let at = self.match_set.partition_point(|&m| m < r);
                 self.match_set.insert(at, r);
             }
@@ -566,10 +567,10 @@ impl ClassifierSystem {
             postcard::from_bytes(bytes).map_err(|e| Error::Checkpoint(e.to_string()))?;
         sys.config.validate()?;
         sys.store.rebuild_match_index();
-        sys.matched = vec![false; sys.store.len()];
+        sys.match_flag = vec![0.0; sys.store.len()];
         for &k in &sys.match_set {
-            match sys.matched.get_mut(k as usize) {
-                Some(m) => *m = true,
+            match sys.match_flag.get_mut(k as usize) {
+                Some(m) => *m = 1.0,
                 None => return Err(Error::Checkpoint(format!("match set row {k} out of range"))),
             }
         }

@@ -9,6 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use wide::f64x4;
+
 use crate::ledger::Ledger;
 use crate::store::{ClassifierStore, NEVER};
 
@@ -78,12 +80,13 @@ impl Default for TaxConfig {
 }
 
 impl TaxConfig {
-    /// Tax everybody at cycle `t`; `matched[i]` is the SCS matchflag. Strengths end at or above
-    /// `s_min`.
+    /// Tax everybody at cycle `t`; `match_flag[i]` is the SCS matchflag as 1.0 (i ∈ M) or 0.0,
+    /// a float so that the tax pass multiplies by it with no conversion. Strengths end at or
+    /// above `s_min`.
     pub fn collect(
         &self,
         store: &mut ClassifierStore,
-        matched: &[bool],
+        match_flag: &[f64],
         match_set: &[u32],
         t: u64,
         s_min: f64,
@@ -91,14 +94,14 @@ impl TaxConfig {
     ) {
         match self.rule {
             TaxRule::Standard => {
-                self.standard(&mut store.strength, matched, match_set, s_min, ledger)
+                self.standard(&mut store.strength, match_flag, match_set, s_min, ledger)
             }
             TaxRule::Enhanced {
                 kappa_b,
                 kappa_l,
                 tau_idle,
                 ..
-            } => self.enhanced(store, matched, t, s_min, ledger, kappa_b, kappa_l, tau_idle),
+            } => self.enhanced(store, match_flag, t, s_min, ledger, kappa_b, kappa_l, tau_idle),
         }
     }
 
@@ -114,7 +117,7 @@ impl TaxConfig {
     fn enhanced(
         &self,
         store: &mut ClassifierStore,
-        matched: &[bool],
+        match_flag: &[f64],
         t: u64,
         s_min: f64,
         ledger: &mut Ledger,
@@ -129,14 +132,14 @@ impl TaxConfig {
         let rows = store
             .strength
             .iter_mut()
-            .zip(matched)
+            .zip(match_flag)
             .zip(store.rho.iter().zip(&store.last_match_t))
             .zip(&store.birth_t);
         for (((s, &m), (&rho, &last)), &birth) in rows {
             let since = if last == NEVER { birth } else { last };
             let idle = t.saturating_sub(since) as f64;
             let mut rate = c_lt * (1.0 + kappa_l * (idle * inv_tau).min(1.0));
-            if m {
+            if m != 0.0 {
                 rate += c_bt * (1.0 + kappa_b * rho);
             }
             let tax = rate * *s;
@@ -154,7 +157,7 @@ impl TaxConfig {
     fn standard(
         &self,
         strength: &mut [f64],
-        matched: &[bool],
+        match_flag: &[f64],
         match_set: &[u32],
         s_min: f64,
         ledger: &mut Ledger,
@@ -179,59 +182,56 @@ impl TaxConfig {
                 }
             }
         } else {
-            // One pass, block by block: tax, then raise the block's rows below S_min (the bit
-            // set `below`, usually many rows already at the floor) in index order, so taxes
-            // and floor sums see exactly the order of the SCS's two passes. The tax loop is
-            // branch-free: rate = life + bid·[i ∈ M] (exact: bid·1 = bid, life + bid·0 = life,
-            // both finite), and four partial sums break the serial dependency of one float
-            // accumulator (row i adds to partial[i mod 4]).
-            let mut partial = [0.0f64; 4];
-            let n = strength.len();
-            let body = n - n % 4;
-            let (s_body, s_tail) = strength.split_at_mut(body);
-            let (m_body, m_tail) = matched[..n].split_at(body);
-            for (sb, mb) in s_body.chunks_mut(64).zip(m_body.chunks(64)) {
-                // Each chunk's 4 bits enter at the top and move down 4 per chunk (constant
-                // shifts); after the block, row i's bit is bit i.
-                let mut below = 0u64;
-                for (s4, m4) in sb.chunks_exact_mut(4).zip(mb.chunks_exact(4)) {
-                    let mut nibble = 0u64;
-                    for k in 0..4 {
-                        let t = (life + bid * f64::from(u8::from(m4[k]))) * s4[k];
-                        partial[k] += t;
-                        s4[k] -= t;
-                        nibble |= u64::from(s4[k] < s_min) << k;
-                    }
-                    below = below >> 4 | nibble << 60;
-                }
-                below >>= 64 - sb.len();
-                raise_to_floor(sb, below, s_min, &mut floor);
-            }
-            taxes += partial.iter().sum::<f64>();
-            let mut below = 0u64;
-            for (k, (s, &m)) in s_tail.iter_mut().zip(m_tail).enumerate() {
-                let t = if m { life + bid } else { life } * *s;
-                taxes += t;
-                *s -= t;
-                below |= u64::from(*s < s_min) << k;
-            }
-            raise_to_floor(s_tail, below, s_min, &mut floor);
+            let (t, f) = life_and_bid_tax(strength, match_flag, life, bid, s_min);
+            taxes += t;
+            floor += f;
         }
         ledger.taxes += taxes;
         ledger.floor_added += floor;
     }
 }
 
-/// Raise the rows of `block` whose bit is set in `below` to `s_min`, in index order, adding
-/// what was raised to `floor`.
-#[inline]
-fn raise_to_floor(block: &mut [f64], mut below: u64, s_min: f64, floor: &mut f64) {
-    while below != 0 {
-        let s = &mut block[below.trailing_zeros() as usize];
-        *floor += s_min - *s;
-        *s = s_min;
-        below &= below - 1;
+/// The standard tax of every row, one branch-free pass: rate = life + bid·flag_i (exact:
+/// bid·1 = bid, life + bid·0 = life), S_i ← max(S_i − rate·S_i, S_min). Returns (taxes, raised
+/// to the floor). Row i adds to lane i mod 4 of both sums (rows past the last multiple of 4 to
+/// the totals, in order), which breaks the serial dependency of one accumulator and is exactly
+/// what four-lane vectors (`wide::f64x4`: 2 SSE2 or 1 AVX register) do; no fused multiply-add,
+/// so every CPU gives the same bits.
+fn life_and_bid_tax(
+    strength: &mut [f64],
+    match_flag: &[f64],
+    life: f64,
+    bid: f64,
+    s_min: f64,
+) -> (f64, f64) {
+    let n = strength.len();
+    let body = n - n % 4;
+    let (s_body, s_tail) = strength.split_at_mut(body);
+    let (m_body, m_tail) = match_flag[..n].split_at(body);
+    let (life4, bid4, s_min4) = (f64x4::splat(life), f64x4::splat(bid), f64x4::splat(s_min));
+    let (mut taxes, mut raised) = (f64x4::ZERO, f64x4::ZERO);
+    for (s4, m4) in s_body.chunks_exact_mut(4).zip(m_body.chunks_exact(4)) {
+        let s = f64x4::new([s4[0], s4[1], s4[2], s4[3]]);
+        let m = f64x4::new([m4[0], m4[1], m4[2], m4[3]]);
+        let t = (life4 + bid4 * m) * s;
+        taxes += t;
+        let v = s - t;
+        // fast_max(a, b) = if b < a { a } else { b }: what was raised, and the floored S.
+        raised += (s_min4 - v).fast_max(f64x4::ZERO);
+        s4.copy_from_slice(v.fast_max(s_min4).as_array());
     }
+    let (taxes, raised) = (taxes.to_array(), raised.to_array());
+    let (mut taxes, mut raised) = (taxes.iter().sum::<f64>(), raised.iter().sum::<f64>());
+    for (s, &m) in s_tail.iter_mut().zip(m_tail) {
+        let t = (life + bid * m) * *s;
+        taxes += t;
+        *s -= t;
+        if *s < s_min {
+            raised += s_min - *s;
+            *s = s_min;
+        }
+    }
+    (taxes, raised)
 }
 
 #[cfg(test)]
@@ -242,9 +242,9 @@ mod tests {
     use crate::rng::seeded;
     use crate::store::{NewClassifier, Origin};
 
-    /// The SCS order the fused pass must reproduce bit for bit: the tax pass (row i adds its
-    /// tax to partial[i mod 4], rows past the last multiple of 4 to the total), then the floor
-    /// pass over all rows in index order.
+    /// The SCS's two passes, which the fused pass must reproduce bit for bit: the tax pass, then
+    /// the floor pass. Row i adds its tax, and what the floor raised it by, to lane i mod 4 of
+    /// the sums; rows past the last multiple of 4 add to the totals.
     fn two_pass(strength: &mut [f64], matched: &[bool], c: &TaxConfig, s_min: f64) -> (f64, f64) {
         let rate = |m: bool| {
             if m {
@@ -266,8 +266,15 @@ mod tests {
             taxes += t;
             *s -= t;
         }
-        let mut floor = 0.0;
-        for s in strength.iter_mut() {
+        let mut lanes = [0.0f64; 4];
+        for (i, s) in strength[..body].iter_mut().enumerate() {
+            if *s < s_min {
+                lanes[i % 4] += s_min - *s;
+                *s = s_min;
+            }
+        }
+        let mut floor = lanes.iter().sum::<f64>();
+        for s in strength[body..].iter_mut() {
             if *s < s_min {
                 floor += s_min - *s;
                 *s = s_min;
@@ -307,7 +314,8 @@ mod tests {
                 let mut expected = store.strength.clone();
                 let (taxes, floor) = two_pass(&mut expected, &matched, &config, s_min);
                 let mut ledger = Ledger::default();
-                config.collect(&mut store, &matched, &match_set, 0, s_min, &mut ledger);
+                let flags: Vec<f64> = matched.iter().map(|&m| f64::from(u8::from(m))).collect();
+                config.collect(&mut store, &flags, &match_set, 0, s_min, &mut ledger);
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(&store.strength), bits(&expected), "strengths, n = {n}");
                 assert_eq!(ledger.taxes.to_bits(), taxes.to_bits(), "taxes, n = {n}");
