@@ -254,14 +254,17 @@ impl AuctionConfig {
         let dh_a = |spec: f64| self.cbid * (0.25 + 0.75 * spec * inv_len);
         // The columns the rules read, borrowed apart from the B and EB columns the loop
         // writes, so that the loop keeps them in registers.
+        // Every column cut to the same length N, so that one bounds check of k < N covers
+        // them all in the loop.
+        let n = store.strength.len();
         let cols = Columns {
-            strength: &store.strength,
-            specificity: &store.specificity,
-            variance: &store.variance,
+            strength: &store.strength[..n],
+            specificity: &store.specificity[..n],
+            variance: &store.variance[..n],
             care: &store.care,
             words: store.words,
         };
-        let (bids, ebids) = (&mut store.bid[..], &mut store.ebid[..]);
+        let (bids, ebids) = (&mut store.bid[..n], &mut store.ebid[..n]);
         match self.rule {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
@@ -376,10 +379,11 @@ impl AuctionConfig {
         }
     }
 
-    /// The shared auction loop: `price(k)` gives (B_k, deterministic EB_k), `sigma(k)` the
-    /// noise σ_k; B and EB are stored in `bids` and `ebids`. With `FILTER` an EB of NaN means
-    /// "not in the auction" (stored as 0); with `NECESSITY` the winner pays min(B_w, largest B
-    /// of the others). Both are compile-time, so the standard rule's loop carries neither test.
+    /// The shared auction: `price(k)` gives (B_k, deterministic EB_k), `sigma(k)` the noise
+    /// σ_k; B and EB are stored in `bids` and `ebids`. With `FILTER` an EB of NaN means "not in
+    /// the auction" (stored as 0); with `NECESSITY` the winner pays min(B_w, largest B of the
+    /// others). Both, and the selection kind, are compile-time, so the standard rule's loop
+    /// carries none of their tests.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn select<const FILTER: bool, const NECESSITY: bool>(
@@ -394,45 +398,16 @@ impl AuctionConfig {
         price: impl Fn(usize) -> (f64, f64),
         sigma: impl Fn(usize) -> f64,
     ) -> Option<Outcome> {
-        let mut best: Option<usize> = None;
-        let mut best_eb = 0.0;
-        // Largest and second-largest B among the bidders (necessity auction only).
-        let (mut top_b, mut top_k, mut second_b) =
-            (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
-        // A local copy of the generator lets the loop keep its state in registers.
-        let mut noise = rng.clone();
-        for &k in match_set {
-            let k = k as usize;
-            let (bid, mut ebid) = price(k);
-            bids[k] = bid;
-            if FILTER && ebid.is_nan() {
-                ebids[k] = 0.0;
-                continue;
-            }
-            let sigma = sigma(k);
-            if noisy && sigma > 0.0 {
-                ebid += gaussian(&mut noise, sigma);
-            }
-            ebids[k] = ebid;
-            if ebid > best_eb {
-                best_eb = ebid;
-                best = Some(k);
-            }
-            if NECESSITY {
-                if bid > top_b {
-                    second_b = top_b;
-                    (top_b, top_k) = (bid, k);
-                } else if bid > second_b {
-                    second_b = bid;
-                }
-            }
-        }
-        *rng = noise;
-        // Roulette replaces the argmax after the loop, so `max` runs the SCS loop unchanged
-        // (same arithmetic, same RNG draws).
-        if let Selection::Roulette { power } = sel {
-            best = roulette(ebids, match_set, rng, power, &mut scratch.weights).or(best);
-        }
+        let weights = &mut scratch.weights;
+        let (best, necessity) = match sel {
+            Selection::Max => bid_loop::<FILTER, NECESSITY, false>(
+                bids, ebids, match_set, rng, noisy, 0.0, weights, &price, &sigma,
+            ),
+            Selection::Roulette { power } => bid_loop::<FILTER, NECESSITY, true>(
+                bids, ebids, match_set, rng, noisy, power, weights, &price, &sigma,
+            ),
+        };
+        let (top_b, top_k, second_b) = necessity;
         best.map(|w| {
             let bid = bids[w];
             let payment = if NECESSITY {
@@ -453,6 +428,85 @@ impl AuctionConfig {
             }
         })
     }
+}
+
+/// One pass over M: B and EB of every member (EB with its noise when `noisy`), and either the
+/// argmax of EB > 0 (ties to the lowest index, SCS) or, with `ROULETTE`, the roulette draw
+/// with weights max(EB, 0)^power (the pass copies the EBs to the contiguous `weights`).
+/// Roulette falls back to the argmax when the weights overflow (the limit of a large power). Returns
+/// the winner and, for the necessity auction, (largest B, its member, second-largest B).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
+    bids: &mut [f64],
+    ebids: &mut [f64],
+    match_set: &[u32],
+    rng: &mut Rng,
+    noisy: bool,
+    power: f64,
+    weights: &mut Vec<f64>,
+    price: &impl Fn(usize) -> (f64, f64),
+    sigma: &impl Fn(usize) -> f64,
+) -> (Option<usize>, (f64, usize, f64)) {
+    let mut best: Option<usize> = None;
+    let mut best_eb = 0.0;
+    // Largest and second-largest B among the bidders (necessity auction only).
+    let (mut top_b, mut top_k, mut second_b) = (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
+    if ROULETTE {
+        weights.clear();
+        weights.resize(match_set.len(), 0.0);
+    }
+    // A local copy of the generator lets the loop keep its state in registers.
+    let mut noise = rng.clone();
+    for (i, &k) in match_set.iter().enumerate() {
+        let k = k as usize;
+        let (bid, mut ebid) = price(k);
+        bids[k] = bid;
+        if FILTER && ebid.is_nan() {
+            ebids[k] = 0.0;
+            if ROULETTE {
+                weights[i] = 0.0;
+            }
+            continue;
+        }
+        let sigma = sigma(k);
+        if noisy && sigma > 0.0 {
+            ebid += gaussian(&mut noise, sigma);
+        }
+        ebids[k] = ebid;
+        if ROULETTE {
+            weights[i] = ebid;
+        } else if ebid > best_eb {
+            best_eb = ebid;
+            best = Some(k);
+        }
+        if NECESSITY {
+            if bid > top_b {
+                second_b = top_b;
+                (top_b, top_k) = (bid, k);
+            } else if bid > second_b {
+                second_b = bid;
+            }
+        }
+    }
+    *rng = noise;
+    if ROULETTE {
+        best = roulette(match_set, weights, power, rng).or_else(|| argmax(ebids, match_set));
+    }
+    (best, (top_b, top_k, second_b))
+}
+
+/// The member of M with the largest EB > 0 (ties to the lowest index), if any.
+fn argmax(ebids: &[f64], match_set: &[u32]) -> Option<usize> {
+    let mut best = None;
+    let mut best_eb = 0.0;
+    for &k in match_set {
+        let eb = ebids[k as usize];
+        if eb > best_eb {
+            (best_eb, best) = (eb, Some(k as usize));
+        }
+    }
+    best
 }
 
 /// The store columns the auction rules read.
@@ -487,51 +541,45 @@ impl Columns<'_> {
     }
 }
 
-/// Roulette weight of an effective bid: max(EB, 0)^power (power 1 skips `powf`).
-#[inline]
-fn roulette_weight(ebid: f64, power: f64) -> f64 {
-    if ebid > 0.0 {
-        if power == 1.0 { ebid } else { ebid.powf(power) }
+/// Draw a member of `match_set` with probability ∝ max(EB_i, 0)^power, `weights[i]` holding
+/// EB_i on entry (the weights on return). Powers 1 and 2 are exact (EB, EB·EB: correctly
+/// rounded on every platform and 20x faster than `powf`, whose last bit depends on the C
+/// library). The total is summed in 4 lanes (weight i to lane i mod 4); the member drawn is the
+/// first whose running sum exceeds u·total, u uniform in [0, 1), and its weight is positive.
+/// `None` if no weight is positive (the caller's argmax is `None` then too) or if the weights
+/// overflow (the caller then keeps the argmax, the limit of a large power).
+fn roulette(match_set: &[u32], weights: &mut [f64], power: f64, rng: &mut Rng) -> Option<usize> {
+    let positive = |eb: f64| if eb > 0.0 { eb } else { 0.0 };
+    if power == 2.0 {
+        weights.iter_mut().for_each(|w| *w = positive(*w) * positive(*w));
+    } else if power == 1.0 {
+        weights.iter_mut().for_each(|w| *w = positive(*w));
     } else {
-        0.0
+        weights.iter_mut().for_each(|w| *w = positive(*w).powf(power));
     }
-}
-
-/// Draw a member of `match_set` with probability ∝ max(EB_k, 0)^power (the EBs just stored).
-/// `None` if no EB is positive (the caller's argmax is `None` then too) or if the weights
-/// overflow (the caller then keeps the argmax, the limit of a large power). Two passes over
-/// M, one uniform draw; `weights` is reused.
-fn roulette(
-    ebids: &[f64],
-    match_set: &[u32],
-    rng: &mut Rng,
-    power: f64,
-    weights: &mut Vec<f64>,
-) -> Option<usize> {
-    // The weights of the first pass are kept for the second: `powf` once per member.
-    weights.clear();
-    weights.extend(
-        match_set
-            .iter()
-            .map(|&k| roulette_weight(ebids[k as usize], power)),
-    );
-    let total: f64 = weights.iter().sum();
+    let mut lanes = [0.0f64; 4];
+    let body = weights.len() - weights.len() % 4;
+    for w4 in weights[..body].chunks_exact(4) {
+        for k in 0..4 {
+            lanes[k] += w4[k];
+        }
+    }
+    let total = lanes.iter().sum::<f64>() + weights[body..].iter().sum::<f64>();
     if !(total > 0.0 && total.is_finite()) {
         return None;
     }
-    let mut target = rng.random::<f64>() * total;
-    let mut last = None;
-    for (&k, &w) in match_set.iter().zip(weights.iter()) {
-        if w > 0.0 {
-            if target < w {
-                return Some(k as usize);
-            }
-            target -= w;
-            last = Some(k as usize);
-        }
-    }
-    // Rounding left `target` just above the last weight: it is the last positive one.
-    last
+    let target = rng.random::<f64>() * total;
+    // The first running sum above the target ends on a positive weight (a zero weight leaves
+    // the sum as it was), so the scan needs no test of the weight.
+    let mut sum = 0.0;
+    let first = weights.iter().position(|&w| {
+        sum += w;
+        sum > target
+    });
+    // Otherwise the running sum, rounded differently from the lanes, stayed at or below
+    // u·total: the last member with a positive weight.
+    let i = first.or_else(|| weights.iter().rposition(|&w| w > 0.0))?;
+    Some(match_set[i] as usize)
 }
 
 fn mean_strength(strength: &[f64], match_set: &[u32]) -> f64 {
@@ -703,6 +751,30 @@ mod tests {
             assert!(wrong > 10.0 * CHI2_3_999, "power {power}: χ² vs {wrong}");
             // The strongest rule does not always win (it would under `max`).
             assert!(counts[3] < DRAWS - 500, "{counts:?}");
+        }
+    }
+
+    #[test]
+    fn other_powers_use_powf_and_overflow_falls_back_to_the_argmax() {
+        // Power 3 (the powf path): P(i) ∝ S_i^3.
+        let mut lcs3 = lcs(Selection::Max, Selection::Roulette { power: 3.0 });
+        lcs3.set_learning(false);
+        let mut counts = [0usize; 6];
+        for _ in 0..DRAWS {
+            lcs3.step(&[0b11]);
+            counts[lcs3.winner()] += 1;
+            lcs3.end_cycle();
+        }
+        let chi2 = chi_square(&counts, 3.0);
+        assert!(chi2 < CHI2_3_999, "power 3: χ² {chi2} for {counts:?}");
+        assert!(chi_square(&counts, 2.0) > 10.0 * CHI2_3_999, "{counts:?}");
+        // EB up to 8: 8^400 overflows, so the draw is the argmax, the strongest rule.
+        let mut huge = lcs(Selection::Max, Selection::Roulette { power: 400.0 });
+        huge.set_learning(false);
+        for _ in 0..50 {
+            huge.step(&[0b11]);
+            assert_eq!(huge.winner(), 3);
+            huge.end_cycle();
         }
     }
 
