@@ -560,9 +560,11 @@ fn checkpoint_size_does_not_grow_with_the_horizon() {
         e.to_checkpoint_bytes().len()
     };
     let (short, long) = (size(5_000), size(25_000));
-    // Same number of curve rows; only varint widths and counter values differ.
+    // Same number of curve rows; only varint widths and counter values differ: the per-classifier
+    // counters and cycle stamps gain a byte each as t grows (measured: 117 kB at 5k-iteration
+    // phases, 123 kB at 25k, 125 kB at 50k and 100k). Growth with the horizon would be 5x.
     assert!(
-        long < short + short / 50,
+        long < short + short / 10,
         "5k-iteration phases: {short} bytes, 25k: {long} bytes"
     );
 }
