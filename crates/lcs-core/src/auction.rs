@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use rand::RngExt;
 
-use crate::rng::{Rng, gaussian};
+use crate::rng::{Rng, gaussian, standard_normal};
 use crate::store::ClassifierStore;
 
 /// How bids and effective bids are formed, the winner chosen and the payment set.
@@ -213,10 +213,11 @@ pub struct Outcome {
     pub effective_bid: f64,
 }
 
-/// Reusable buffers of the auction (the roulette's weights), so that a classifier system's
-/// step allocates nothing.
+/// Reusable buffers of the auction (the bid noise, the roulette's weights), so that a
+/// classifier system's step allocates nothing.
 #[derive(Debug, Clone, Default)]
 pub struct AuctionScratch {
+    normals: Vec<f64>,
     weights: Vec<f64>,
 }
 
@@ -398,13 +399,12 @@ impl AuctionConfig {
         price: impl Fn(usize) -> (f64, f64),
         sigma: impl Fn(usize) -> f64,
     ) -> Option<Outcome> {
-        let weights = &mut scratch.weights;
         let (best, necessity) = match sel {
             Selection::Max => bid_loop::<FILTER, NECESSITY, false>(
-                bids, ebids, match_set, rng, noisy, 0.0, weights, &price, &sigma,
+                bids, ebids, match_set, rng, noisy, 0.0, scratch, &price, &sigma,
             ),
             Selection::Roulette { power } => bid_loop::<FILTER, NECESSITY, true>(
-                bids, ebids, match_set, rng, noisy, power, weights, &price, &sigma,
+                bids, ebids, match_set, rng, noisy, power, scratch, &price, &sigma,
             ),
         };
         let (top_b, top_k, second_b) = necessity;
@@ -444,10 +444,27 @@ fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
     rng: &mut Rng,
     noisy: bool,
     power: f64,
-    weights: &mut Vec<f64>,
+    scratch: &mut AuctionScratch,
     price: &impl Fn(usize) -> (f64, f64),
     sigma: &impl Fn(usize) -> f64,
 ) -> (Option<usize>, (f64, usize, f64)) {
+    let AuctionScratch { normals, weights } = scratch;
+    // Without the filter every member with σ > 0 draws, in M's order: draw them all first, in
+    // a loop of their own, so that the pricing loop below calls nothing (the ziggurat's rare
+    // slow path calls into libm, which would make the one loop keep its values on the stack).
+    // Same draws in the same order as drawing inside the loop.
+    let predrawn = !FILTER && noisy;
+    if predrawn {
+        normals.clear();
+        normals.resize(match_set.len(), 0.0);
+        let mut noise = rng.clone();
+        for (z, &k) in normals.iter_mut().zip(match_set) {
+            if sigma(k as usize) > 0.0 {
+                *z = standard_normal(&mut noise);
+            }
+        }
+        *rng = noise;
+    }
     let mut best: Option<usize> = None;
     let mut best_eb = 0.0;
     // Largest and second-largest B among the bidders (necessity auction only).
@@ -471,7 +488,11 @@ fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
         }
         let sigma = sigma(k);
         if noisy && sigma > 0.0 {
-            ebid += gaussian(&mut noise, sigma);
+            ebid += if predrawn {
+                sigma * normals[i]
+            } else {
+                gaussian(&mut noise, sigma)
+            };
         }
         ebids[k] = ebid;
         if ROULETTE {

@@ -25,9 +25,14 @@ pub fn seeded(seed: u64) -> Rng {
     Rng::seed_from_u64(seed)
 }
 
-/// N(0, sigma) sample (rand_distr's ziggurat `StandardNormal`, scaled).
+/// N(0, 1) sample (rand_distr's ziggurat `StandardNormal`).
+#[inline]
+pub fn standard_normal(rng: &mut Rng) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+/// N(0, sigma) sample: sigma · [`standard_normal`].
 #[inline]
 pub fn gaussian(rng: &mut Rng, sigma: f64) -> f64 {
-    let z: f64 = StandardNormal.sample(rng);
-    sigma * z
+    sigma * standard_normal(rng)
 }
