@@ -214,17 +214,24 @@ impl ClassifierSystem {
             self.match_flag.clear();
             self.match_flag.resize(n, 0.0);
         }
+        // Columns bound to locals (and cut to N) so that the loops keep them in registers.
+        let flags = &mut self.match_flag[..n];
         for &k in &self.match_set {
-            self.match_flag[k as usize] = 0.0;
+            flags[k as usize] = 0.0;
         }
         self.store.match_into(message, &mut self.match_set);
         self.message.copy_from_slice(message);
         let t = self.counters.cycles;
+        let (flags, n_match, last_match_t) = (
+            &mut self.match_flag[..n],
+            &mut self.store.n_match[..n],
+            &mut self.store.last_match_t[..n],
+        );
         for &k in &self.match_set {
             let k = k as usize;
-            self.match_flag[k] = 1.0;
-            self.store.n_match[k] += 1;
-            self.store.last_match_t[k] = t;
+            flags[k] = 1.0;
+            n_match[k] += 1;
+            last_match_t[k] = t;
         }
         self.cycle_reward = 0.0;
         self.cycle_income = 0.0;
