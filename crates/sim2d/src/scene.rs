@@ -256,19 +256,6 @@ impl Scene {
         }
     }
 
-    /// The boxes of the walls and obstacles the robot collides with, each grown by `reach` and
-    /// cut to `window` (empty ones dropped): together they cover every point of `window` within
-    /// `reach` of a wall or obstacle.
-    pub fn robot_boxes_within(&self, reach: Real, window: &Aabb) -> Vec<Aabb> {
-        let grow = Vector::splat(reach);
-        self.robot_statics
-            .aabbs()
-            .iter()
-            .filter_map(|b| Aabb::new(b.mins - grow, b.maxs + grow).intersection(window))
-            .filter(|b| b.volume() > 0.0)
-            .collect()
-    }
-
     /// Distance from the point `p` to the nearest wall or obstacle (0 inside one).
     #[inline]
     pub fn clearance(&self, p: Vector) -> Real {

@@ -16,7 +16,6 @@ use serde::{Deserialize, Serialize};
 use crate::config::WorldConfig;
 use crate::error::Error;
 use crate::geometry::{DIRECTIONS, Real, Vector, direction, sector, vector_serde};
-use crate::geometry::parry::bounding_volume::Aabb;
 use crate::scene::Scene;
 
 /// Safety margin of the clearance fast paths (covers rounding of positions).
@@ -165,9 +164,6 @@ pub struct World {
     object_reach: Real,
     pub(crate) goal: Vector,
     pub(crate) lair_centre: Vector,
-    /// Boxes covering the robot positions within the look-ahead of a wall or obstacle, with
-    /// their running areas: where phase A2's blocked trials draw the robot (see `band_point`).
-    band: Vec<(Aabb, Real)>,
 }
 
 impl From<World> for WorldSnapshot {
@@ -206,7 +202,6 @@ impl World {
             + FAST_EPS;
         let object_reach = config.object_radius + config.object_speed + FAST_EPS;
         let start = config.layout.start_point();
-        let band = trial_band(&scene, &config);
         Ok(World {
             goal: config.layout.goal_point(),
             lair_centre: config.layout.lair.centre(),
@@ -228,7 +223,6 @@ impl World {
             object_clearance: 0.0,
             robot_reach,
             object_reach,
-            band,
         })
     }
 
@@ -313,7 +307,6 @@ impl World {
             self.config.robot_radius,
             self.config.object_radius,
         );
-        self.band = trial_band(&self.scene, &self.config);
         self.refresh_clearances();
     }
 
@@ -496,34 +489,6 @@ impl World {
         }
     }
 
-    /// A point uniform over the positions of `uniform_point(r)` within r + look-ahead of a wall
-    /// or obstacle, up to the caller's exact clearance test, by rejection from the covering
-    /// boxes: a box with probability ∝ its area, a uniform point in it, kept with probability
-    /// 1/k when k boxes contain it. The kept points are uniform over the union of the boxes
-    /// (density ∝ k · 1/k), so conditioning on the band gives exactly the distribution that
-    /// rejection from the whole arena gives, at a fraction of the clearance queries.
-    fn band_point(&mut self) -> Vector {
-        let total = self.band.last().map_or(0.0, |&(_, a)| a);
-        loop {
-            let u = total * self.rng.random::<Real>();
-            let i = self.band.partition_point(|&(_, a)| a <= u);
-            let b = self.band[i.min(self.band.len() - 1)].0;
-            let (ux, uy) = (self.rng.random::<Real>(), self.rng.random::<Real>());
-            let p = Vector::new(
-                b.mins.x + (b.maxs.x - b.mins.x) * ux,
-                b.mins.y + (b.maxs.y - b.mins.y) * uy,
-            );
-            let k = self
-                .band
-                .iter()
-                .filter(|(b, _)| b.contains_local_point(p))
-                .count();
-            if k <= 1 || self.rng.random::<Real>() * (k as Real) < 1.0 {
-                return p;
-            }
-        }
-    }
-
     fn uniform_point(&mut self, margin: Real) -> Vector {
         let [w, h] = self.config.layout.arena;
         let x = margin + (w - 2.0 * margin) * self.rng.random::<Real>();
@@ -609,51 +574,36 @@ impl World {
     /// distance 3..15 such that d* = sector(T) is blocked. Otherwise: random free position and
     /// target with d* not blocked. No danger, nothing carried.
     ///
-    /// The robot is uniform over the positions that have at least one direction of the wanted
-    /// kind; the target's direction uniform over those directions' sectors, its distance
-    /// uniform in 3..15, redrawn until the object fits there (docs/DECISIONS.md D10). Blocked
-    /// robots are drawn from the covering boxes of the band (`band_point`), not the arena.
+    /// Rejection sampling: a robot position, then up to 20 targets (distance uniform in 3..15,
+    /// bearing uniform), until one is of the wanted kind and the object fits there; else a new
+    /// robot position.
     pub fn setup_avoid_trial(&mut self, blocked: bool) -> Result<(), Error> {
         let r = self.config.robot_radius;
         let look = self.config.blocked_lookahead * self.config.step;
         let gc = self.config.respawn_goal_clearance;
         for _ in 0..TRIAL_ROBOT_ATTEMPTS {
-            // A blocked trial needs a robot within the look-ahead of something.
-            let p = if blocked && !self.band.is_empty() {
-                self.band_point()
-            } else {
-                self.uniform_point(r)
-            };
+            let p = self.uniform_point(r);
             let c = self.scene.clearance(p);
             if c <= r || (blocked && c - r > look) {
                 continue;
             }
-            let kind = if blocked {
-                self.blocked_directions(p, c)
-            } else {
-                !self.blocked_directions(p, c)
-            };
-            if kind == 0 {
-                continue;
-            }
+            // Which directions are blocked here, found once for all target attempts, and only
+            // when a target needs it.
+            let mut blocked_mask = None;
             for _ in 0..TRIAL_TARGET_ATTEMPTS {
-                // The j-th direction of the kind, then a bearing uniform in its 45° sector.
-                let j = self.rng.random_range(0..kind.count_ones());
-                let d = (0..8u8).filter(|d| kind >> d & 1 == 1).nth(j as usize).unwrap_or(0);
-                let u = self.rng.random::<Real>();
-                let a = (Real::from(d) + u - 0.5) * std::f64::consts::FRAC_PI_4;
                 let dist = 3.0 + 12.0 * self.rng.random::<Real>();
+                let a = std::f64::consts::TAU * self.rng.random::<Real>();
                 let t = p + dist * Vector::new(a.sin(), a.cos());
                 // Cheapest test first: the object's disc must be inside the arena (implied by
-                // `object_spot_ok`). On a sector boundary `sector` may round to the
-                // neighbour: it decides.
+                // `object_spot_ok`); the order of the tests does not change the outcome.
                 let [w, h] = self.config.layout.arena;
                 let ro = self.config.object_radius;
-                if ro < t.x
-                    && t.x < w - ro
-                    && ro < t.y
-                    && t.y < h - ro
-                    && kind >> sector(p, t) & 1 == 1
+                if !(ro < t.x && t.x < w - ro && ro < t.y && t.y < h - ro) {
+                    continue;
+                }
+                let d_star = sector(p, t);
+                let mask = *blocked_mask.get_or_insert_with(|| self.blocked_directions(p, c));
+                if (mask >> d_star & 1 == 1) == blocked
                     && self.scene.object_spot_ok(&self.config.layout, t, gc)
                 {
                     self.place_robot(p, c);
@@ -720,24 +670,6 @@ impl World {
     }
 }
 
-/// The covering boxes of [`World::band_point`] for this scene, with running areas: the
-/// sampling window of `uniform_point(r)`, positions within r + look-ahead of a wall or obstacle.
-fn trial_band(scene: &Scene, config: &WorldConfig) -> Vec<(Aabb, Real)> {
-    let r = config.robot_radius;
-    let [w, h] = config.layout.arena;
-    let window = Aabb::new(Vector::new(r, r), Vector::new(w - r, h - r));
-    let reach = r + config.blocked_lookahead * config.step + FAST_EPS;
-    let mut area = 0.0;
-    scene
-        .robot_boxes_within(reach, &window)
-        .into_iter()
-        .map(|b| {
-            area += b.volume();
-            (b, area)
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -746,73 +678,16 @@ mod tests {
         World::new(WorldConfig::default(), 11).unwrap()
     }
 
-    /// Is `p` a position a blocked trial may use: clear, and within the look-ahead of something?
-    fn in_band(w: &World, p: Vector) -> bool {
-        let r = w.config.robot_radius;
-        let c = w.scene.clearance(p);
-        c > r && c - r <= w.config.blocked_lookahead * w.config.step
-    }
-
-    /// Counts of `n` band points from `draw` in an 8 x 8 grid over the arena.
-    fn histogram(w: &mut World, n: usize, draw: fn(&mut World) -> Vector) -> Vec<f64> {
-        let [aw, ah] = w.config.layout.arena;
-        let mut bins = vec![0.0; 64];
-        let mut kept = 0;
-        while kept < n {
-            let p = draw(w);
-            if in_band(w, p) {
-                let (i, j) = ((p.x / aw * 8.0) as usize, (p.y / ah * 8.0) as usize);
-                bins[i.min(7) * 8 + j.min(7)] += 1.0;
-                kept += 1;
-            }
-        }
-        bins
-    }
-
-    /// Two-sample χ² homogeneity statistic over the bins with enough counts, and its degrees
-    /// of freedom.
-    fn chi_square(a: &[f64], b: &[f64]) -> (f64, usize) {
-        let (na, nb): (f64, f64) = (a.iter().sum(), b.iter().sum());
-        let mut chi2 = 0.0;
-        let mut bins = 0usize;
-        for (&x, &y) in a.iter().zip(b) {
-            if x + y < 20.0 {
-                continue;
-            }
-            let (ea, eb) = (na * (x + y) / (na + nb), nb * (x + y) / (na + nb));
-            chi2 += (x - ea).powi(2) / ea + (y - eb).powi(2) / eb;
-            bins += 1;
-        }
-        (chi2, bins.saturating_sub(1))
-    }
-
-    #[test]
-    fn band_points_are_distributed_as_rejection_from_the_whole_arena() {
-        let mut w = world();
-        let n = 40_000;
-        let reference = histogram(&mut w, n, |w| {
-            let r = w.config.robot_radius;
-            w.uniform_point(r)
-        });
-        let band = histogram(&mut w, n, World::band_point);
-        let (chi2, df) = chi_square(&reference, &band);
-        // p < 0.001 for χ² with df degrees of freedom lies below df + 4·√(2 df) + 10.
-        let limit = df as f64 + 4.0 * (2.0 * df as f64).sqrt() + 10.0;
-        assert!(df >= 30, "the band covers most grid cells: {df}");
-        assert!(chi2 < limit, "χ² {chi2:.1} with {df} df (limit {limit:.1})");
-        // Boxes overlap (walls at the corners, obstacles near walls): without the 1/k
-        // acceptance their overlaps would be drawn twice as often.
-        assert!(w.band.len() > 4);
-    }
-
     #[test]
     fn blocked_directions_agree_with_sensing() {
         let mut w = world();
         let mut blocked_seen = 0;
-        for _ in 0..2_000 {
-            let p = w.band_point();
+        let (r, look) = (w.config.robot_radius, w.config.blocked_lookahead);
+        for _ in 0..20_000 {
+            let p = w.uniform_point(r);
             let c = w.scene.clearance(p);
-            if c <= w.config.robot_radius {
+            // Positions near something, where directions differ.
+            if c <= r || c > r + look + 0.5 {
                 continue;
             }
             let mask = w.blocked_directions(p, c);
