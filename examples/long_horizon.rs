@@ -7,17 +7,18 @@
 //! ```
 //!
 //! Measured with `--release`, staged schedule, seed 1, default config (max_points_per_phase
-//! 1,000, trajectory 300 iterations), on a 2-core machine shared with other builds:
+//! 1,000, trajectory 300 iterations), on a quiet 2-core machine (session 2, after the speed
+//! work of docs/DECISIONS.md D7; session 1 ran at 250-261 k it/s):
 //!
 //! | total iterations | phase length | time | iterations/s | peak RSS (VmHWM) | curve rows | checkpoint |
 //! |---|---|---|---|---|---|---|
-//! | 10^6 | 166,667 | 4.0 s | 250 k | 8.0 MB | 34,965 | 1.0 MB |
-//! | 10^7 | 1,666,667 | 38 s | 260 k | 8.5 MB | 39,000 | 1.1 MB |
-//! | 10^8 | 16,666,667 | 383 s | 261 k | 8.5 MB | 39,000 | 1.2 MB |
+//! | 10^6 | 166,667 | 1.5 s | 677 k | 9.2 MB | 41,058 | 1.3 MB |
+//! | 10^7 | 1,666,667 | 14.7 s | 682 k | 9.3 MB | 41,000 | 1.3 MB |
+//! | 10^8 | 16,666,667 | 151 s | 664 k | 9.1 MB | 41,000 | 1.3 MB |
 //!
-//! Per phase the speed does not change with the horizon (10^6 -> 10^8: A1 0.31-0.49 M it/s, A2
-//! 0.08 M, A3 0.62-0.76 M, B1 0.52-0.57 M, B2 0.36-0.41 M, C 0.33-0.43 M); A2, one avoid trial set
-//! up per iteration, dominates the total. Memory is flat: RSS 3.7-5.7 MB during the runs.
+//! Per phase the speed does not change with the horizon (10^6 -> 10^8: A1 1.0-1.5 M it/s, A2
+//! 0.33 M, A3 1.1-1.5 M, B1 1.1 M, B2 0.58-0.61 M, C 0.55-0.63 M); A2, one avoid trial set up
+//! per iteration, dominates the total. Memory is flat: RSS 3.9-6.1 MB during the runs.
 
 use std::time::Instant;
 
