@@ -240,6 +240,9 @@ impl PyClassifierSystem {
     }
 }
 
+/// Two u64 arrays: messages and their correct actions.
+type MessagesAndActions<'py> = (Bound<'py, PyArray1<u64>>, Bound<'py, PyArray1<u64>>);
+
 /// `multiplexer(address_bits, n, seed)`: messages and correct actions of the Boolean multiplexer.
 #[pyfunction]
 #[pyo3(signature = (address_bits, n, seed = 0))]
@@ -248,7 +251,7 @@ pub fn multiplexer<'py>(
     address_bits: u32,
     n: usize,
     seed: u64,
-) -> PyResult<(Bound<'py, PyArray1<u64>>, Bound<'py, PyArray1<u64>>)> {
+) -> PyResult<MessagesAndActions<'py>> {
     if address_bits == 0 || address_bits > 5 {
         return Err(config_error(format!(
             "address_bits {address_bits}: expected 1..=5 (messages of at most 64 bits)"
