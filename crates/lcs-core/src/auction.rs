@@ -251,8 +251,10 @@ impl AuctionConfig {
         } else {
             self.frozen_selection
         };
+        // Parameters copied into the closures (`move`), so that the loops keep them in registers.
+        let (cbid, bid_sigma) = (self.cbid, self.bid_sigma);
         // DH-A factor cbid·(0.25 + 0.75·spec/ℓ).
-        let dh_a = |spec: f64| self.cbid * (0.25 + 0.75 * spec * inv_len);
+        let dh_a = move |spec: f64| cbid * (0.25 + 0.75 * spec * inv_len);
         // The columns the rules read, borrowed apart from the B and EB columns the loop
         // writes, so that the loop keeps them in registers.
         // Every column cut to the same length N, so that one bounds check of k < N covers
@@ -270,11 +272,11 @@ impl AuctionConfig {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
                 let sigma = self.bid_sigma;
-                let price = |k: usize| {
+                let price = move |k: usize| {
                     let spec = f64::from(cols.specificity[k]);
                     let s = cols.strength[k];
-                    let bid = self.cbid * (b1 + b2 * spec) * s;
-                    (bid, self.cbid * (e1 + e2 * spec) * s)
+                    let bid = cbid * (b1 + b2 * spec) * s;
+                    (bid, cbid * (e1 + e2 * spec) * s)
                 };
                 self.select::<false, false>(
                     bids,
@@ -285,11 +287,11 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |_| sigma,
+                    move |_| sigma,
                 )
             }
             AuctionRule::Specificity => {
-                let price = |k: usize| {
+                let price = move |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
@@ -302,12 +304,12 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |_| self.bid_sigma,
+                    move |_| bid_sigma,
                 )
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
-                let price = |k: usize| {
-                    let bid = self.cbid * cols.strength[k];
+                let price = move |k: usize| {
+                    let bid = cbid * cols.strength[k];
                     let br = (f64::from(cols.specificity[k]) * inv_len).max(br_min);
                     (bid, bid * br.powf(power))
                 };
@@ -320,11 +322,11 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |_| self.bid_sigma,
+                    move |_| bid_sigma,
                 )
             }
             AuctionRule::Necessity => {
-                let price = |k: usize| {
+                let price = move |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
@@ -337,11 +339,11 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |_| self.bid_sigma,
+                    move |_| bid_sigma,
                 )
             }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => {
-                let price = |k: usize| {
+                let price = move |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     (bid, bid)
                 };
@@ -354,12 +356,12 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |k| beta_sigma * cols.variance[k].sqrt(),
+                    move |k| beta_sigma * cols.variance[k].sqrt(),
                 )
             }
             AuctionRule::SubsetPriority { theta, .. } => {
                 let threshold = theta * mean_strength(cols.strength, match_set);
-                let price = |k: usize| {
+                let price = move |k: usize| {
                     let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
                     // Dropped before the auction: it does not bid.
                     let dropped = cols.dominated(match_set, k, threshold);
@@ -374,7 +376,7 @@ impl AuctionConfig {
                     sel,
                     scratch,
                     price,
-                    |_| self.bid_sigma,
+                    move |_| bid_sigma,
                 )
             }
         }
@@ -448,15 +450,21 @@ fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
     price: &impl Fn(usize) -> (f64, f64),
     sigma: &impl Fn(usize) -> f64,
 ) -> (Option<usize>, (f64, usize, f64)) {
+    // The buffers grow to |M| once and are then only overwritten (every slot read below is
+    // written first in this call); slices, so that the loops keep their pointers in registers.
+    let len = match_set.len();
     let AuctionScratch { normals, weights } = scratch;
+    if normals.len() < len {
+        normals.resize(len, 0.0);
+        weights.resize(len, 0.0);
+    }
+    let (normals, weights) = (&mut normals[..len], &mut weights[..len]);
     // Without the filter every member with σ > 0 draws, in M's order: draw them all first, in
     // a loop of their own, so that the pricing loop below calls nothing (the ziggurat's rare
     // slow path calls into libm, which would make the one loop keep its values on the stack).
     // Same draws in the same order as drawing inside the loop.
     let predrawn = !FILTER && noisy;
     if predrawn {
-        normals.clear();
-        normals.resize(match_set.len(), 0.0);
         let mut noise = rng.clone();
         for (z, &k) in normals.iter_mut().zip(match_set) {
             if sigma(k as usize) > 0.0 {
@@ -469,10 +477,6 @@ fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
     let mut best_eb = 0.0;
     // Largest and second-largest B among the bidders (necessity auction only).
     let (mut top_b, mut top_k, mut second_b) = (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
-    if ROULETTE {
-        weights.clear();
-        weights.resize(match_set.len(), 0.0);
-    }
     // A local copy of the generator lets the loop keep its state in registers.
     let mut noise = rng.clone();
     for (i, &k) in match_set.iter().enumerate() {
@@ -531,6 +535,7 @@ fn argmax(ebids: &[f64], match_set: &[u32]) -> Option<usize> {
 }
 
 /// The store columns the auction rules read.
+#[derive(Clone, Copy)]
 struct Columns<'a> {
     strength: &'a [f64],
     specificity: &'a [u32],
