@@ -64,6 +64,17 @@ pub fn sector(r: Vector, q: Vector) -> u8 {
     (((bearing_deg(r, q) + 22.5) / 45.0).floor() as i64).rem_euclid(8) as u8
 }
 
+/// The sector of a point at bearing `a` (radians clockwise from north, in [0, 2π)), read off
+/// the angle without the `atan2` of [`sector`]; `None` within 1e-9 rad of a sector boundary,
+/// where the rounding of the point's coordinates (about 1e-15 rad) could tip `sector` to the
+/// neighbour. Otherwise equal to `sector(r, r + d·(sin a, cos a))` for any d > 0 (tested).
+#[inline]
+pub fn sector_of_bearing(a: Real) -> Option<u8> {
+    let eighths = a / std::f64::consts::FRAC_PI_4 + 0.5;
+    ((eighths - eighths.round()).abs() >= 1e-9)
+        .then(|| (eighths.floor() as i64).rem_euclid(8) as u8)
+}
+
 /// Serde for [`Vector`] as an `[x, y]` pair (glam's own serde feature is not enabled).
 pub(crate) mod vector_serde {
     use super::{Real, Vector};
@@ -82,6 +93,31 @@ pub(crate) mod vector_serde {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sector_of_bearing_is_the_sector_of_the_point_at_that_bearing() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut undecided = 0;
+        // Uniform bearings, and bearings within 1e-6 rad of a boundary (both sides).
+        for i in 0..1_000_000 {
+            let a = if i % 2 == 0 {
+                std::f64::consts::TAU * rng.random::<Real>()
+            } else {
+                let k = rng.random_range(0..8) as Real + 0.5;
+                (k + (rng.random::<Real>() - 0.5) * 1e-6) * std::f64::consts::FRAC_PI_4
+            };
+            let r = Vector::new(40.0 * rng.random::<Real>(), 40.0 * rng.random::<Real>());
+            let d = 3.0 + 12.0 * rng.random::<Real>();
+            let q = r + d * Vector::new(a.sin(), a.cos());
+            match sector_of_bearing(a) {
+                Some(s) => assert_eq!(s, sector(r, q), "a = {a}"),
+                None => undecided += 1,
+            }
+        }
+        // Only the near-boundary draws come within 1e-9 rad: about 1e-3 of them.
+        assert!((100..2_000).contains(&undecided), "{undecided}");
+    }
 
     fn at_bearing(deg: Real, dist: Real) -> Vector {
         let a = deg.to_radians();

@@ -256,6 +256,17 @@ impl Scene {
         }
     }
 
+    /// A lower bound of [`Scene::clearance`]: the distance from `p` to the nearest bounding box
+    /// of a wall or obstacle (each shape lies inside its box), without a BVH query.
+    #[inline]
+    pub fn clearance_lower_bound(&self, p: Vector) -> Real {
+        self.robot_statics
+            .aabbs()
+            .iter()
+            .map(|b| b.distance_to_local_point(p, true))
+            .fold(Real::INFINITY, Real::min)
+    }
+
     /// Distance from the point `p` to the nearest wall or obstacle (0 inside one).
     #[inline]
     pub fn clearance(&self, p: Vector) -> Real {

@@ -15,7 +15,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::WorldConfig;
 use crate::error::Error;
-use crate::geometry::{DIRECTIONS, Real, Vector, direction, sector, vector_serde};
+use crate::geometry::{
+    DIRECTIONS, Real, Vector, direction, sector, sector_of_bearing, vector_serde,
+};
 use crate::scene::Scene;
 
 /// Safety margin of the clearance fast paths (covers rounding of positions).
@@ -583,6 +585,11 @@ impl World {
         let gc = self.config.respawn_goal_clearance;
         for _ in 0..TRIAL_ROBOT_ATTEMPTS {
             let p = self.uniform_point(r);
+            // Most positions are far from everything: a cheap lower bound rejects them for a
+            // blocked trial without the exact query (same outcome).
+            if blocked && self.scene.clearance_lower_bound(p) - r > look {
+                continue;
+            }
             let c = self.scene.clearance(p);
             if c <= r || (blocked && c - r > look) {
                 continue;
@@ -593,17 +600,20 @@ impl World {
             for _ in 0..TRIAL_TARGET_ATTEMPTS {
                 let dist = 3.0 + 12.0 * self.rng.random::<Real>();
                 let a = std::f64::consts::TAU * self.rng.random::<Real>();
+                // The tests are pure, so their order does not change the outcome: cheapest
+                // first. d* = sector(T) is the sector of the bearing a (off a boundary).
+                let mask = *blocked_mask.get_or_insert_with(|| self.blocked_directions(p, c));
+                if sector_of_bearing(a).is_some_and(|d| (mask >> d & 1 == 1) != blocked) {
+                    continue;
+                }
                 let t = p + dist * Vector::new(a.sin(), a.cos());
-                // Cheapest test first: the object's disc must be inside the arena (implied by
-                // `object_spot_ok`); the order of the tests does not change the outcome.
+                // The object's disc must be inside the arena (implied by `object_spot_ok`).
                 let [w, h] = self.config.layout.arena;
                 let ro = self.config.object_radius;
                 if !(ro < t.x && t.x < w - ro && ro < t.y && t.y < h - ro) {
                     continue;
                 }
-                let d_star = sector(p, t);
-                let mask = *blocked_mask.get_or_insert_with(|| self.blocked_directions(p, c));
-                if (mask >> d_star & 1 == 1) == blocked
+                if (mask >> sector(p, t) & 1 == 1) == blocked
                     && self.scene.object_spot_ok(&self.config.layout, t, gc)
                 {
                     self.place_robot(p, c);
@@ -698,7 +708,11 @@ mod tests {
                 w.state.object = t;
                 let s = w.sense();
                 assert_eq!(s.d_star, d);
-                assert_eq!(s.blocked, mask >> d & 1 == 1, "p {p:?} d {d} mask {mask:08b}");
+                assert_eq!(
+                    s.blocked,
+                    mask >> d & 1 == 1,
+                    "p {p:?} d {d} mask {mask:08b}"
+                );
                 blocked_seen += usize::from(s.blocked);
             }
         }
