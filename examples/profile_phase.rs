@@ -17,7 +17,10 @@ fn main() {
         Some("holistic") => ScheduleKind::Holistic,
         _ => ScheduleKind::Staged,
     };
-    let n: u64 = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(5_000_000);
+    let n: u64 = args
+        .get(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5_000_000);
     let mut config = ExperimentConfig::default();
     config.schedule.kind = kind;
     config.schedule.phase_length = Some(1 << 40);
@@ -35,7 +38,12 @@ fn main() {
         }
         for id in LcsId::ALL {
             let l = exp.controller().lcs(id);
-            println!("{id}: N {} len {} mean |M| {:.1}", l.store().len(), l.config().condition_len, sum[id.index()] as f64 / k as f64);
+            println!(
+                "{id}: N {} len {} mean |M| {:.1}",
+                l.store().len(),
+                l.config().condition_len,
+                sum[id.index()] as f64 / k as f64
+            );
         }
     }
     let best = (0..5)
@@ -45,5 +53,9 @@ fn main() {
             start.elapsed().as_secs_f64()
         })
         .fold(f64::INFINITY, f64::min);
-    println!("best of 5 x {}: {:.0} k it/s", n / 5, (n / 5) as f64 / best / 1e3);
+    println!(
+        "best of 5 x {}: {:.0} k it/s",
+        n / 5,
+        (n / 5) as f64 / best / 1e3
+    );
 }

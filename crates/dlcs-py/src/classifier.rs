@@ -96,7 +96,10 @@ impl PyClassifierSystem {
         }
         .map_err(PyLcsError::from)?;
         let words = inner.config().condition_len.div_ceil(64);
-        Ok(Self { inner, message: vec![0; words] })
+        Ok(Self {
+            inner,
+            message: vec![0; words],
+        })
     }
 
     /// One performance-system step; returns the winner's action as an int.
@@ -108,7 +111,9 @@ impl PyClassifierSystem {
     /// Reinforce this step's winner with `reward` (then call `end_cycle`).
     fn reinforce(&mut self, reward: f64) -> PyResult<()> {
         if !reward.is_finite() {
-            return Err(config_error(format!("reward {reward}: expected a finite number")));
+            return Err(config_error(format!(
+                "reward {reward}: expected a finite number"
+            )));
         }
         self.inner.reinforce(reward);
         Ok(())

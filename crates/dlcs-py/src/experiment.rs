@@ -63,16 +63,24 @@ impl PyExperiment {
 
     /// Save into `directory` as `ckpt-<iterations>.dlcs`, keeping the newest `keep` files.
     #[pyo3(signature = (directory, keep = 3))]
-    fn save_rotating(&self, py: Python<'_>, directory: std::path::PathBuf, keep: usize) -> PyResult<std::path::PathBuf> {
+    fn save_rotating(
+        &self,
+        py: Python<'_>,
+        directory: std::path::PathBuf,
+        keep: usize,
+    ) -> PyResult<std::path::PathBuf> {
         let exp = self.lock()?;
         let exp: &Experiment = &exp;
-        py.detach(|| dlcs::checkpoint::save_rotating(exp, &directory, keep)).map_err(controller_error)
+        py.detach(|| dlcs::checkpoint::save_rotating(exp, &directory, keep))
+            .map_err(controller_error)
     }
 
     /// Load a run saved with `save`; it resumes bit-identically. The file is only read.
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        let exp = py.detach(|| Experiment::load(&path)).map_err(controller_error)?;
+        let exp = py
+            .detach(|| Experiment::load(&path))
+            .map_err(controller_error)?;
         Ok(Self::wrap(exp))
     }
 
@@ -84,10 +92,14 @@ impl PyExperiment {
 
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self::wrap(Experiment::from_checkpoint_bytes(data).map_err(controller_error)?))
+        Ok(Self::wrap(
+            Experiment::from_checkpoint_bytes(data).map_err(controller_error)?,
+        ))
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
         let bytes = slf.get().to_bytes(slf.py())?;
         Ok((slf.get_type().getattr("from_bytes")?, (bytes,)))
     }
@@ -104,7 +116,9 @@ impl PyExperiment {
         time_budget_s: Option<f64>,
     ) -> PyResult<u64> {
         if chunk == 0 {
-            return Err(config_error("chunk = 0: expected a positive number of iterations"));
+            return Err(config_error(
+                "chunk = 0: expected a positive number of iterations",
+            ));
         }
         let deadline = match time_budget_s {
             Some(s) if !(s.is_finite() && s >= 0.0) => {
@@ -119,7 +133,9 @@ impl PyExperiment {
         let mut done = 0;
         self.stopped.store(false, Ordering::Relaxed);
         while left > 0 {
-            if self.stop.swap(false, Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
+            if self.stop.swap(false, Ordering::Relaxed)
+                || deadline.is_some_and(|d| Instant::now() >= d)
+            {
                 self.stopped.store(true, Ordering::Relaxed);
                 break;
             }
@@ -241,7 +257,11 @@ impl PyExperiment {
 
     /// The B14 steady-state detector of one LCS as of its last learning cycle (None unless its
     /// `ga.trigger` is `steady_state*`): what Appendix B plots, read by stepping the run.
-    fn steady_state<'py>(&self, py: Python<'py>, lcs: &str) -> PyResult<Option<Bound<'py, PyDict>>> {
+    fn steady_state<'py>(
+        &self,
+        py: Python<'py>,
+        lcs: &str,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let id = LcsId::from_name(lcs).ok_or_else(|| {
             config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
         })?;

@@ -2,8 +2,8 @@
 //! Rust type, long work runs with the GIL released, results leave as numpy columns.
 
 mod classifier;
-mod experiment;
 mod errors;
+mod experiment;
 mod results;
 
 #[pyo3::pymodule]
@@ -35,7 +35,8 @@ mod _core {
     /// Parse and validate an `ExperimentConfig` JSON text (partial allowed); return it complete.
     #[pyfunction]
     fn normalise_config_json(text: &str) -> PyResult<String> {
-        let cfg = dlcs::ExperimentConfig::from_json_str(text).map_err(crate::errors::controller_error)?;
+        let cfg =
+            dlcs::ExperimentConfig::from_json_str(text).map_err(crate::errors::controller_error)?;
         cfg.validate().map_err(crate::errors::controller_error)?;
         Ok(cfg.to_json())
     }
@@ -45,7 +46,8 @@ mod _core {
     fn normalise_world_config_json(text: &str) -> PyResult<String> {
         let cfg: sim2d::WorldConfig = serde_json::from_str(text)
             .map_err(|e| crate::errors::config_error(format!("world config JSON: {e}")))?;
-        cfg.validate().map_err(|e| crate::errors::config_error(e.to_string()))?;
+        cfg.validate()
+            .map_err(|e| crate::errors::config_error(e.to_string()))?;
         serde_json::to_string(&cfg).map_err(|e| crate::errors::config_error(e.to_string()))
     }
 

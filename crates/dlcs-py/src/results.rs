@@ -22,14 +22,24 @@ pub fn rules_dict<'py>(py: Python<'py>, cs: &ClassifierSystem) -> PyResult<Bound
     d.set_item("action", action)?;
     d.set_item("strength", store.strengths().to_vec().into_pyarray(py))?;
     d.set_item("bid", store.bids().to_vec().into_pyarray(py))?;
-    d.set_item("effective_bid", store.effective_bids().to_vec().into_pyarray(py))?;
-    d.set_item("specificity", store.specificities().to_vec().into_pyarray(py))?;
+    d.set_item(
+        "effective_bid",
+        store.effective_bids().to_vec().into_pyarray(py),
+    )?;
+    d.set_item(
+        "specificity",
+        store.specificities().to_vec().into_pyarray(py),
+    )?;
     d.set_item("matches", store.n_match().to_vec().into_pyarray(py))?;
     d.set_item("wins", store.n_win().to_vec().into_pyarray(py))?;
     d.set_item("rewarded", store.n_rew().to_vec().into_pyarray(py))?;
     d.set_item("punished", store.n_pun().to_vec().into_pyarray(py))?;
     d.set_item("birth", store.birth_t().to_vec().into_pyarray(py))?;
-    let origin: Vec<String> = store.origins().iter().map(|o| format!("{o:?}").to_lowercase()).collect();
+    let origin: Vec<String> = store
+        .origins()
+        .iter()
+        .map(|o| format!("{o:?}").to_lowercase())
+        .collect();
     d.set_item("origin", origin)?;
     Ok(d)
 }

@@ -577,11 +577,15 @@ impl Columns<'_> {
 fn roulette(match_set: &[u32], weights: &mut [f64], power: f64, rng: &mut Rng) -> Option<usize> {
     let positive = |eb: f64| if eb > 0.0 { eb } else { 0.0 };
     if power == 2.0 {
-        weights.iter_mut().for_each(|w| *w = positive(*w) * positive(*w));
+        weights
+            .iter_mut()
+            .for_each(|w| *w = positive(*w) * positive(*w));
     } else if power == 1.0 {
         weights.iter_mut().for_each(|w| *w = positive(*w));
     } else {
-        weights.iter_mut().for_each(|w| *w = positive(*w).powf(power));
+        weights
+            .iter_mut()
+            .for_each(|w| *w = positive(*w).powf(power));
     }
     let mut lanes = [0.0f64; 4];
     let body = weights.len() - weights.len() % 4;

@@ -101,7 +101,9 @@ impl TaxConfig {
                 kappa_l,
                 tau_idle,
                 ..
-            } => self.enhanced(store, match_flag, t, s_min, ledger, kappa_b, kappa_l, tau_idle),
+            } => self.enhanced(
+                store, match_flag, t, s_min, ledger, kappa_b, kappa_l, tau_idle,
+            ),
         }
     }
 
