@@ -12,12 +12,12 @@
 //!
 //! | total iterations | phase length | time | iterations/s | peak RSS (VmHWM) | curve rows | checkpoint |
 //! |---|---|---|---|---|---|---|
-//! | 10^6 | 166,667 | 1.5 s | 677 k | 9.2 MB | 41,058 | 1.3 MB |
-//! | 10^7 | 1,666,667 | 14.7 s | 682 k | 9.3 MB | 41,000 | 1.3 MB |
-//! | 10^8 | 16,666,667 | 151 s | 664 k | 9.1 MB | 41,000 | 1.3 MB |
+//! | 10^6 | 166,667 | 1.6 s | 639 k | 9.3 MB | 41,058 | 1.3 MB |
+//! | 10^7 | 1,666,667 | 13.6 s | 735 k | 9.3 MB | 41,000 | 1.3 MB |
+//! | 10^8 | 16,666,667 | 126 s | 796 k | 9.2 MB | 41,000 | 1.3 MB |
 //!
-//! Per phase the speed does not change with the horizon (10^6 -> 10^8: A1 1.0-1.5 M it/s, A2
-//! 0.33 M, A3 1.1-1.5 M, B1 1.1 M, B2 0.58-0.61 M, C 0.55-0.63 M); A2, one avoid trial set up
+//! Per phase the speed does not change with the horizon (A1 1.0-1.5 M it/s, A2 0.38-0.48 M, A3
+//! 1.1-1.5 M, B1 1.0-1.1 M, B2 0.58-0.63 M, C 0.55-0.66 M); A2, one avoid trial set up
 //! per iteration, dominates the total. Memory is flat: RSS 3.9-6.1 MB during the runs.
 
 use std::time::Instant;
