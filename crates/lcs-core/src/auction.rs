@@ -246,19 +246,10 @@ impl AuctionConfig {
         scratch: &mut AuctionScratch,
     ) -> Option<Outcome> {
         let inv_len = 1.0 / store.condition_len as f64;
-        let sel = if noisy {
-            self.selection
-        } else {
-            self.frozen_selection
-        };
-        // Parameters copied into the closures (`move`), so that the loops keep them in registers.
+        // Parameters and columns copied into the closures (`move`), so that the loops keep
+        // them in registers. Every column is cut to the same length N, so that one bounds check
+        // of k < N covers them all; the B and EB columns the loop writes are borrowed apart.
         let (cbid, bid_sigma) = (self.cbid, self.bid_sigma);
-        // DH-A factor cbid·(0.25 + 0.75·spec/ℓ).
-        let dh_a = move |spec: f64| cbid * (0.25 + 0.75 * spec * inv_len);
-        // The columns the rules read, borrowed apart from the B and EB columns the loop
-        // writes, so that the loop keeps them in registers.
-        // Every column cut to the same length N, so that one bounds check of k < N covers
-        // them all in the loop.
         let n = store.strength.len();
         let cols = Columns {
             strength: &store.strength[..n],
@@ -267,45 +258,38 @@ impl AuctionConfig {
             care: &store.care,
             words: store.words,
         };
-        let (bids, ebids) = (&mut store.bid[..n], &mut store.ebid[..n]);
+        let round = Round {
+            bids: &mut store.bid[..n],
+            ebids: &mut store.ebid[..n],
+            match_set,
+            rng,
+            noisy,
+            selection: if noisy {
+                self.selection
+            } else {
+                self.frozen_selection
+            },
+            scratch,
+        };
+        // DH-A, C and D bid cbid·(0.25 + 0.75·spec/ℓ)·S, with EB = B before the noise.
+        let dh_a_price = move |k: usize| {
+            let spec = f64::from(cols.specificity[k]);
+            let bid = cbid * (0.25 + 0.75 * spec * inv_len) * cols.strength[k];
+            (bid, bid)
+        };
         match self.rule {
             AuctionRule::Standard => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
-                let sigma = self.bid_sigma;
                 let price = move |k: usize| {
                     let spec = f64::from(cols.specificity[k]);
                     let s = cols.strength[k];
                     let bid = cbid * (b1 + b2 * spec) * s;
                     (bid, cbid * (e1 + e2 * spec) * s)
                 };
-                self.select::<false, false>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |_| sigma,
-                )
+                round.select::<false, false>(price, move |_| bid_sigma)
             }
             AuctionRule::Specificity => {
-                let price = move |k: usize| {
-                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
-                    (bid, bid)
-                };
-                self.select::<false, false>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |_| bid_sigma,
-                )
+                round.select::<false, false>(dh_a_price, move |_| bid_sigma)
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
                 let price = move |k: usize| {
@@ -313,105 +297,57 @@ impl AuctionConfig {
                     let br = (f64::from(cols.specificity[k]) * inv_len).max(br_min);
                     (bid, bid * br.powf(power))
                 };
-                self.select::<false, false>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |_| bid_sigma,
-                )
+                round.select::<false, false>(price, move |_| bid_sigma)
             }
-            AuctionRule::Necessity => {
-                let price = move |k: usize| {
-                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
-                    (bid, bid)
-                };
-                self.select::<false, true>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |_| bid_sigma,
-                )
-            }
-            AuctionRule::VarianceSensitive { beta_sigma, .. } => {
-                let price = move |k: usize| {
-                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
-                    (bid, bid)
-                };
-                self.select::<false, false>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |k| beta_sigma * cols.variance[k].sqrt(),
-                )
-            }
+            AuctionRule::Necessity => round.select::<false, true>(dh_a_price, move |_| bid_sigma),
+            AuctionRule::VarianceSensitive { beta_sigma, .. } => round
+                .select::<false, false>(dh_a_price, move |k| beta_sigma * cols.variance[k].sqrt()),
             AuctionRule::SubsetPriority { theta, .. } => {
                 let threshold = theta * mean_strength(cols.strength, match_set);
                 let price = move |k: usize| {
-                    let bid = dh_a(f64::from(cols.specificity[k])) * cols.strength[k];
+                    let (bid, _) = dh_a_price(k);
                     // Dropped before the auction: it does not bid.
                     let dropped = cols.dominated(match_set, k, threshold);
                     (bid, if dropped { f64::NAN } else { bid })
                 };
-                self.select::<true, false>(
-                    bids,
-                    ebids,
-                    match_set,
-                    rng,
-                    noisy,
-                    sel,
-                    scratch,
-                    price,
-                    move |_| bid_sigma,
-                )
+                round.select::<true, false>(price, move |_| bid_sigma)
             }
         }
     }
+}
 
+/// One auction's inputs besides its prices: the B and EB columns it writes, M, the generator,
+/// whether the bids are noisy (learning), the selection in force and the reusable buffers.
+struct Round<'a> {
+    bids: &'a mut [f64],
+    ebids: &'a mut [f64],
+    match_set: &'a [u32],
+    rng: &'a mut Rng,
+    noisy: bool,
+    selection: Selection,
+    scratch: &'a mut AuctionScratch,
+}
+
+impl Round<'_> {
     /// The shared auction: `price(k)` gives (B_k, deterministic EB_k), `sigma(k)` the noise
     /// σ_k; B and EB are stored in `bids` and `ebids`. With `FILTER` an EB of NaN means "not in
     /// the auction" (stored as 0); with `NECESSITY` the winner pays min(B_w, largest B of the
     /// others). Both, and the selection kind, are compile-time, so the standard rule's loop
     /// carries none of their tests.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn select<const FILTER: bool, const NECESSITY: bool>(
-        &self,
-        bids: &mut [f64],
-        ebids: &mut [f64],
-        match_set: &[u32],
-        rng: &mut Rng,
-        noisy: bool,
-        sel: Selection,
-        scratch: &mut AuctionScratch,
+        mut self,
         price: impl Fn(usize) -> (f64, f64),
         sigma: impl Fn(usize) -> f64,
     ) -> Option<Outcome> {
-        let (best, necessity) = match sel {
-            Selection::Max => bid_loop::<FILTER, NECESSITY, false>(
-                bids, ebids, match_set, rng, noisy, 0.0, scratch, &price, &sigma,
-            ),
-            Selection::Roulette { power } => bid_loop::<FILTER, NECESSITY, true>(
-                bids, ebids, match_set, rng, noisy, power, scratch, &price, &sigma,
-            ),
+        let (best, (top_b, top_k, second_b)) = match self.selection {
+            Selection::Max => self.bid_loop::<FILTER, NECESSITY, false>(0.0, &price, &sigma),
+            Selection::Roulette { power } => {
+                self.bid_loop::<FILTER, NECESSITY, true>(power, &price, &sigma)
+            }
         };
-        let (top_b, top_k, second_b) = necessity;
         best.map(|w| {
-            let bid = bids[w];
+            let bid = self.bids[w];
             let payment = if NECESSITY {
                 let others = if top_k == w { second_b } else { top_b };
                 if others.is_finite() {
@@ -426,99 +362,98 @@ impl AuctionConfig {
                 winner: w,
                 bid,
                 payment,
-                effective_bid: ebids[w],
+                effective_bid: self.ebids[w],
             }
         })
     }
-}
 
-/// One pass over M: B and EB of every member (EB with its noise when `noisy`), and either the
-/// argmax of EB > 0 (ties to the lowest index, SCS) or, with `ROULETTE`, the roulette draw
-/// with weights max(EB, 0)^power (the pass copies the EBs to the contiguous `weights`).
-/// Roulette falls back to the argmax when the weights overflow (the limit of a large power). Returns
-/// the winner and, for the necessity auction, (largest B, its member, second-largest B).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
-    bids: &mut [f64],
-    ebids: &mut [f64],
-    match_set: &[u32],
-    rng: &mut Rng,
-    noisy: bool,
-    power: f64,
-    scratch: &mut AuctionScratch,
-    price: &impl Fn(usize) -> (f64, f64),
-    sigma: &impl Fn(usize) -> f64,
-) -> (Option<usize>, (f64, usize, f64)) {
-    // The buffers grow to |M| once and are then only overwritten (every slot read below is
-    // written first in this call); slices, so that the loops keep their pointers in registers.
-    let len = match_set.len();
-    let AuctionScratch { normals, weights } = scratch;
-    if normals.len() < len {
-        normals.resize(len, 0.0);
-        weights.resize(len, 0.0);
-    }
-    let (normals, weights) = (&mut normals[..len], &mut weights[..len]);
-    // Without the filter every member with σ > 0 draws, in M's order: draw them all first, in
-    // a loop of their own, so that the pricing loop below calls nothing (the ziggurat's rare
-    // slow path calls into libm, which would make the one loop keep its values on the stack).
-    // Same draws in the same order as drawing inside the loop.
-    let predrawn = !FILTER && noisy;
-    if predrawn {
+    /// One pass over M: B and EB of every member (EB with its noise when `noisy`), and either
+    /// the argmax of EB > 0 (ties to the lowest index, SCS) or, with `ROULETTE`, the roulette
+    /// draw with weights max(EB, 0)^power (the pass copies the EBs to the contiguous
+    /// `weights`). Roulette falls back to the argmax when the weights overflow (the limit of a
+    /// large power). Returns the winner and, for the necessity auction, (largest B, its member,
+    /// second-largest B).
+    #[inline(always)]
+    fn bid_loop<const FILTER: bool, const NECESSITY: bool, const ROULETTE: bool>(
+        &mut self,
+        power: f64,
+        price: &impl Fn(usize) -> (f64, f64),
+        sigma: &impl Fn(usize) -> f64,
+    ) -> (Option<usize>, (f64, usize, f64)) {
+        let (bids, ebids) = (&mut *self.bids, &mut *self.ebids);
+        let (match_set, rng, noisy) = (self.match_set, &mut *self.rng, self.noisy);
+        // The buffers grow to |M| once and are then only overwritten (every slot read below is
+        // written first in this call); slices, so that the loops keep their pointers in
+        // registers.
+        let len = match_set.len();
+        let AuctionScratch { normals, weights } = &mut *self.scratch;
+        if normals.len() < len {
+            normals.resize(len, 0.0);
+            weights.resize(len, 0.0);
+        }
+        let (normals, weights) = (&mut normals[..len], &mut weights[..len]);
+        // Without the filter every member with σ > 0 draws, in M's order: draw them all first,
+        // in a loop of their own, so that the pricing loop below calls nothing (the ziggurat's
+        // rare slow path calls into libm, which would make the one loop keep its values on the
+        // stack). Same draws in the same order as drawing inside the loop.
+        let predrawn = !FILTER && noisy;
+        if predrawn {
+            let mut noise = rng.clone();
+            for (z, &k) in normals.iter_mut().zip(match_set) {
+                if sigma(k as usize) > 0.0 {
+                    *z = standard_normal(&mut noise);
+                }
+            }
+            *rng = noise;
+        }
+        let mut best: Option<usize> = None;
+        let mut best_eb = 0.0;
+        // Largest and second-largest B among the bidders (necessity auction only).
+        let (mut top_b, mut top_k, mut second_b) =
+            (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
+        // A local copy of the generator lets the loop keep its state in registers.
         let mut noise = rng.clone();
-        for (z, &k) in normals.iter_mut().zip(match_set) {
-            if sigma(k as usize) > 0.0 {
-                *z = standard_normal(&mut noise);
+        for (i, &k) in match_set.iter().enumerate() {
+            let k = k as usize;
+            let (bid, mut ebid) = price(k);
+            bids[k] = bid;
+            if FILTER && ebid.is_nan() {
+                ebids[k] = 0.0;
+                if ROULETTE {
+                    weights[i] = 0.0;
+                }
+                continue;
+            }
+            let sigma = sigma(k);
+            if noisy && sigma > 0.0 {
+                ebid += if predrawn {
+                    sigma * normals[i]
+                } else {
+                    gaussian(&mut noise, sigma)
+                };
+            }
+            ebids[k] = ebid;
+            if ROULETTE {
+                weights[i] = ebid;
+            } else if ebid > best_eb {
+                best_eb = ebid;
+                best = Some(k);
+            }
+            if NECESSITY {
+                if bid > top_b {
+                    second_b = top_b;
+                    (top_b, top_k) = (bid, k);
+                } else if bid > second_b {
+                    second_b = bid;
+                }
             }
         }
         *rng = noise;
-    }
-    let mut best: Option<usize> = None;
-    let mut best_eb = 0.0;
-    // Largest and second-largest B among the bidders (necessity auction only).
-    let (mut top_b, mut top_k, mut second_b) = (f64::NEG_INFINITY, usize::MAX, f64::NEG_INFINITY);
-    // A local copy of the generator lets the loop keep its state in registers.
-    let mut noise = rng.clone();
-    for (i, &k) in match_set.iter().enumerate() {
-        let k = k as usize;
-        let (bid, mut ebid) = price(k);
-        bids[k] = bid;
-        if FILTER && ebid.is_nan() {
-            ebids[k] = 0.0;
-            if ROULETTE {
-                weights[i] = 0.0;
-            }
-            continue;
-        }
-        let sigma = sigma(k);
-        if noisy && sigma > 0.0 {
-            ebid += if predrawn {
-                sigma * normals[i]
-            } else {
-                gaussian(&mut noise, sigma)
-            };
-        }
-        ebids[k] = ebid;
         if ROULETTE {
-            weights[i] = ebid;
-        } else if ebid > best_eb {
-            best_eb = ebid;
-            best = Some(k);
+            best = roulette(match_set, weights, power, rng).or_else(|| argmax(ebids, match_set));
         }
-        if NECESSITY {
-            if bid > top_b {
-                second_b = top_b;
-                (top_b, top_k) = (bid, k);
-            } else if bid > second_b {
-                second_b = bid;
-            }
-        }
+        (best, (top_b, top_k, second_b))
     }
-    *rng = noise;
-    if ROULETTE {
-        best = roulette(match_set, weights, power, rng).or_else(|| argmax(ebids, match_set));
-    }
-    (best, (top_b, top_k, second_b))
 }
 
 /// The member of M with the largest EB > 0 (ties to the lowest index), if any.
