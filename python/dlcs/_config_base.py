@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import tomllib
 import typing
 from pathlib import Path
 from typing import Any, TypeVar
@@ -20,6 +19,7 @@ from typing import Any, TypeVar
 import tomli_w
 
 from . import _core
+from .io import read_toml, write_text
 
 
 T = TypeVar("T")
@@ -85,20 +85,12 @@ def _drop_none(value: Any) -> Any:
 
 def save_toml(cfg: Any, path: str | Path) -> Path:
     """Write the complete config (every field) as TOML, atomically."""
-    from .io import write_text
-
     return write_text(tomli_w.dumps(_drop_none(to_dict(cfg))), path)
 
 
 def load_toml(cls: type[T], path: str | Path) -> T:
     """Read a (possibly partial) TOML config file."""
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileNotFoundError(f"config file {path}: not found") from None
-    except tomllib.TOMLDecodeError as e:
-        raise _core.ConfigError(f"{path}: not valid TOML: {e}") from None
+    data = read_toml(path, "config file", invalid=_core.ConfigError)
     return from_dict(cls, data, source=str(path))
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import tomllib
 from pathlib import Path
 from typing import Any, Callable
 
@@ -42,3 +43,15 @@ def write_parquet(df: pl.DataFrame, path: str | Path) -> Path:
 
 def write_text(text: str, path: str | Path) -> Path:
     return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def read_toml(path: str | Path, what: str, invalid: type[Exception] = ValueError) -> dict[str, Any]:
+    """The TOML file ``path`` as a dict; a missing file is a FileNotFoundError naming ``what``
+    (e.g. "config file"), a malformed one an ``invalid`` error naming the path."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{what} {path}: not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise invalid(f"{path}: not valid TOML: {e}") from None

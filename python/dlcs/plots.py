@@ -18,6 +18,8 @@ import polars as pl  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
+from .io import atomic_write  # noqa: E402
+
 # One colour per behaviour, used by every figure so that a reader learns them once.
 BEHAVIOUR_COLOURS: dict[str, str] = {
     "chase": "#1f77b4",
@@ -68,6 +70,16 @@ def mean_sd(curves: pl.DataFrame, value: str = "cumulative") -> pl.DataFrame:
         )
         .sort(["phase", "metric", "t"])
     )
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 130) -> Path:
+    """Write ``fig`` as an image (format from the suffix) atomically, then close it."""
+    out = Path(path)
+    fmt = out.suffix.lstrip(".") or "png"
+    try:
+        return atomic_write(out, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
+    finally:
+        plt.close(fig)
 
 
 def _band(ax: Axes, df: pl.DataFrame, label: str, colour: str | None = None, alpha: float = 0.18) -> None:
@@ -128,11 +140,7 @@ def plot_curves(
     runs = int(stats["runs"].max() or 0)  # type: ignore[arg-type]
     fig.suptitle(title or f"Cumulative performance, mean ± SD over {runs} runs", fontsize=11)
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 PHASE_TITLES: dict[str, str] = {
@@ -227,8 +235,4 @@ def plot_trajectory(
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=4)
     ax.set_title(title, fontsize=11)
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)

@@ -60,7 +60,7 @@ from .experiments import (  # noqa: E402
     item_slug,
 )
 from .io import write_parquet, write_text  # noqa: E402
-from .plots import mean_sd as curve_mean_sd, plot_curves, plot_trajectory  # noqa: E402
+from .plots import mean_sd as curve_mean_sd, plot_curves, plot_trajectory, save_figure  # noqa: E402
 
 BASELINE = "RANDOM"  # the registry's random-controller configuration, shown for scale
 # The learning phase of each LCS (SPEC B19): where its GA calls and its learning iterations are.
@@ -270,10 +270,7 @@ def _wrap(title: str, ax: Any) -> str:
 
 
 def _save(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=DPI)
 
 
 def _compare_axes(ax: Any, sets: Sequence[RunSet], curve: Curve) -> None:

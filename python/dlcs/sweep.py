@@ -25,14 +25,13 @@ finds there (files are written atomically, so a killed sweep leaves no half-writ
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import polars as pl
 
 from .config import ExperimentConfig
-from .io import write_parquet
+from .io import read_toml, write_parquet
 from .runners import Task, execute
 
 
@@ -108,12 +107,7 @@ def sweep(
 def load_sweep_file(path: str | Path) -> dict[str, Any]:
     """Read a sweep TOML file into ``sweep()`` keyword arguments (configs validated in Rust)."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileNotFoundError(f"sweep file {path}: not found") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"{path}: not valid TOML: {e}") from None
+    data = read_toml(path, "sweep file")
     known = {"out", "seeds", "backend", "address", "jobs", "time_budget_s", "base", "configs"}
     unknown = sorted(set(data) - known)
     if unknown:
