@@ -22,6 +22,9 @@ def atomic_write(path: str | Path, write: Callable[[Path], Any]) -> Path:
     os.close(fd)
     tmp = Path(tmp_name)
     try:
+        # mkstemp makes the file private (0600); the result is an ordinary data file, with the
+        # mode a plain open() would give it.
+        os.chmod(tmp, 0o666 & ~_umask())
         write(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
@@ -35,6 +38,13 @@ def atomic_write(path: str | Path, write: Callable[[Path], Any]) -> Path:
     finally:
         os.close(dir_fd)
     return target
+
+
+def _umask() -> int:
+    """The process's file-creation mask (os.umask can only be read by setting it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_parquet(df: pl.DataFrame, path: str | Path) -> Path:
