@@ -117,6 +117,14 @@ impl LcsSet {
     pub const fn is_empty(self) -> bool {
         self.0 == 0
     }
+
+    pub const fn union(self, other: LcsSet) -> LcsSet {
+        LcsSet(self.0 | other.0)
+    }
+
+    pub const fn intersection(self, other: LcsSet) -> LcsSet {
+        LcsSet(self.0 & other.0)
+    }
 }
 
 /// The LCS whose move is executed under suppression (DESIGN B0):

@@ -206,6 +206,16 @@ pub struct ScheduleConfig {
     /// checkpoint that does not give it gets DESIGN B19's 25.
     #[serde(default = "ScheduleConfig::spec_a3_calm")]
     pub a3_calm: u64,
+    /// A1's chase runs with the obstacles on (DESIGN B19: off). L1's message with
+    /// `task.l1_mask` holds the infeasible moves, which an A1 without obstacles never sets.
+    pub a1_obstacles: bool,
+    /// A3's escape episodes run with the obstacles on (DESIGN B19: off). With the `feasible`
+    /// sensors L3's message holds the infeasible moves, so an A3 without obstacles leaves the
+    /// messages of phase C's danger near walls unseen (docs/DECISIONS.md S12).
+    pub a3_obstacles: bool,
+    /// The low levels running in B1 (L1, L2) and B2 (L1, L2, L3) keep learning there (DESIGN
+    /// B19: frozen, so that the coordinator learns on fixed low levels).
+    pub b_low_learning: bool,
     /// All five LCSs keep learning in the test phase C (DESIGN (e) open decision 6; default
     /// off, "fixing the system").
     pub test_learning: bool,
@@ -224,6 +234,9 @@ impl Default for ScheduleConfig {
             a2_p_blocked: 0.5,
             a3_episode: 25,
             a3_calm: 5,
+            a1_obstacles: false,
+            a3_obstacles: false,
+            b_low_learning: false,
             test_learning: false,
             only: Vec::new(),
         }
@@ -253,6 +266,17 @@ impl ScheduleConfig {
                 Phase::C.plan(n),
             ],
         };
+        for p in plans.iter_mut() {
+            match p.phase {
+                Phase::A1 => p.obstacles |= self.a1_obstacles,
+                Phase::A3 => p.obstacles |= self.a3_obstacles,
+                Phase::B1 | Phase::B2 if self.b_low_learning => {
+                    let low = LcsSet::of(&[LcsId::L1, LcsId::L2, LcsId::L3]);
+                    p.learning = p.learning.union(p.running.intersection(low));
+                }
+                _ => {}
+            }
+        }
         if self.test_learning {
             for p in plans.iter_mut().filter(|p| p.phase == Phase::C) {
                 p.learning = LcsSet::ALL;
@@ -490,6 +514,28 @@ mod tests {
         };
         let msg = cfg.validate().unwrap_err().to_string();
         assert!(msg.contains("schedule.a3_calm"), "{msg}");
+    }
+
+    #[test]
+    fn obstacle_and_learning_options_change_only_their_phases() {
+        let base = ScheduleConfig::default().plans();
+        assert!(!base[0].obstacles && !base[2].obstacles);
+        let cfg = ScheduleConfig {
+            a1_obstacles: true,
+            a3_obstacles: true,
+            b_low_learning: true,
+            ..Default::default()
+        };
+        let plans = cfg.plans();
+        assert!(plans[0].obstacles && plans[2].obstacles);
+        assert_eq!(plans[1], base[1]);
+        use LcsId::*;
+        assert_eq!(plans[3].learning, LcsSet::of(&[L1, L2, C1]));
+        assert_eq!(plans[4].learning, LcsSet::of(&[L1, L2, L3, C2]));
+        assert!(plans[5].learning.is_empty());
+        // Absent from a config (or an older checkpoint): off.
+        let old: ScheduleConfig = serde_json::from_str(r#"{"a3_episode": 25}"#).unwrap();
+        assert!(!old.a1_obstacles && !old.a3_obstacles && !old.b_low_learning);
     }
 
     #[test]

@@ -94,9 +94,12 @@ class RewardConfig(Record):
 @dataclass(kw_only=True)
 class ScheduleConfig(Record):
     """Schedule configuration (`schedule` in the experiment config)."""
+    a1_obstacles: bool = False
     a2_p_blocked: float = 0.5
     a3_calm: int = 5
     a3_episode: int = 25
+    a3_obstacles: bool = False
+    b_low_learning: bool = False
     holistic_phases: int = 5
     kind: ScheduleKind = 'staged'
     only: list[Phase] = field(default_factory=lambda: [])
