@@ -205,10 +205,12 @@ fn decode(bytes: &[u8], path: Option<&Path>) -> Result<Experiment, Error> {
         )
     };
     // The payload must be consumed exactly: leftover bytes mean the layout changed.
-    let (exp, rest) = postcard::take_from_bytes(payload).map_err(|e| undecodable(e.to_string()))?;
+    let (mut exp, rest): (Experiment, _) =
+        postcard::take_from_bytes(payload).map_err(|e| undecodable(e.to_string()))?;
     if !rest.is_empty() {
         return Err(undecodable(format!("{} bytes left over", rest.len())));
     }
+    exp.restore_unsaved();
     Ok(exp)
 }
 

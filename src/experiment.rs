@@ -155,6 +155,17 @@ impl Experiment {
         done
     }
 
+    /// Set what a checkpoint does not hold from the run's config (`learners.<slot>.
+    /// test_p_random`).
+    pub(crate) fn restore_unsaved(&mut self) {
+        let learners = self.config.learners;
+        for id in LcsId::ALL {
+            self.controller
+                .slot_mut(id)
+                .set_test_p_random(learners.get(id).test_p_random);
+        }
+    }
+
     /// Run the rest of the schedule.
     pub fn run_to_end(&mut self) -> u64 {
         self.run(u64::MAX)

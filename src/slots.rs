@@ -73,6 +73,12 @@ pub struct SlotConfig {
     /// (docs/DECISIONS.md X7); mixing such cycles with greedy exploit ones is the field's
     /// explore/exploit regime, here per cycle, so the robot still behaves while it learns.
     pub explore_rate: f64,
+    /// Probability that a trained learner's test-phase output is replaced by a uniformly
+    /// random one (default 0). The table reference (`table.test_epsilon`) and the XCS slots
+    /// (`frozen_p_explr`) answer 1% at random when frozen, which frees a reactive frozen robot
+    /// from the absorbing states a deterministic answer makes (pushing into a wall under an
+    /// unchanged message); this gives any learner the same (docs/DECISIONS.md S12).
+    pub test_p_random: f64,
     /// The table learner's parameters (used when `kind = "table"`). Its default values are
     /// optimistic (an untried output is worth R+ = 1), so the frozen table chooses at random
     /// among the outputs that were never punished, as the oracle does; a table that answers
@@ -88,6 +94,7 @@ impl Default for SlotConfig {
             kind: LearnerKind::Lcs,
             test: TestKind::Trained,
             explore_rate: 1.0,
+            test_p_random: 0.0,
             table: TableConfig::default(),
         }
     }
@@ -120,12 +127,17 @@ impl LearnerConfigs {
 
     pub fn validate(&self) -> Result<(), Error> {
         for id in LcsId::ALL {
-            let rate = self.get(id).explore_rate;
-            if !(0.0..=1.0).contains(&rate) {
-                return Err(Error::config(
-                    format!("learners.{id}.explore_rate"),
-                    format!("{rate}: expected a probability in [0, 1]"),
-                ));
+            let slot = self.get(id);
+            for (field, rate) in [
+                ("explore_rate", slot.explore_rate),
+                ("test_p_random", slot.test_p_random),
+            ] {
+                if !(0.0..=1.0).contains(&rate) {
+                    return Err(Error::config(
+                        format!("learners.{id}.{field}"),
+                        format!("{rate}: expected a probability in [0, 1]"),
+                    ));
+                }
             }
             self.get(id).table.validate().map_err(|e| match e {
                 lcs_core::Error::Config { field, message } => {
@@ -176,6 +188,10 @@ pub struct Slot {
     /// Explore / exploit draws (`explore_rate` < 1).
     explorer: Rng,
     explore_rate: f64,
+    /// `SlotConfig::test_p_random`; not in checkpoints (their layout is fixed this session):
+    /// set again from the run's config when one is loaded.
+    #[serde(skip)]
+    test_p_random: f64,
     /// Output mask (all 1s over the slot's action bits).
     output_bits: u8,
 }
@@ -214,6 +230,7 @@ impl Slot {
             oracle: seeded(derive_seed(seed, ORACLE_STREAM + k)),
             explorer: seeded(derive_seed(seed, EXPLORE_STREAM + k)),
             explore_rate: slot.explore_rate,
+            test_p_random: slot.test_p_random,
             output_bits: ((1u16 << alen) - 1) as u8,
         })
     }
@@ -260,6 +277,11 @@ impl Slot {
         self.test = test;
     }
 
+    /// Set [`SlotConfig::test_p_random`] (a loaded checkpoint does not hold it).
+    pub fn set_test_p_random(&mut self, p: f64) {
+        self.test_p_random = p;
+    }
+
     pub fn test_kind(&self) -> TestKind {
         self.test
     }
@@ -278,7 +300,7 @@ impl Slot {
         {
             l.set_explore(self.explorer.random_bool(self.explore_rate));
         }
-        match (kind, &mut self.learner) {
+        let trained = match (kind, &mut self.learner) {
             (TestKind::Trained, SlotLearner::Lcs(l)) => l.step(&[message]) as u8,
             (TestKind::Trained, SlotLearner::Table(t)) => t.step(&[message]) as u8,
             (TestKind::Oracle, _) | (TestKind::Trained, SlotLearner::Oracle) => {
@@ -287,7 +309,18 @@ impl Slot {
             (TestKind::Random, _) | (TestKind::Trained, SlotLearner::Random) => {
                 self.random.random::<u8>() & self.output_bits
             }
+        };
+        // The learner stepped as usual (its state and streams are unchanged); only the
+        // output acted on is replaced.
+        if self.test_p_random > 0.0
+            && kind == TestKind::Trained
+            && matches!(self.learner, SlotLearner::Lcs(_) | SlotLearner::Table(_))
+            && self.testing
+            && self.random.random_bool(self.test_p_random)
+        {
+            return self.random.random::<u8>() & self.output_bits;
         }
+        trained
     }
 
     /// The reward of this cycle's output, for the learners that learn from one.
@@ -341,5 +374,40 @@ impl Slot {
             SlotLearner::Table(t) => t.counters(),
             SlotLearner::Oracle | SlotLearner::Random => Counters::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+
+    /// `test_p_random` replaces that share of a trained slot's frozen outputs by uniform
+    /// draws, in the test phase only, and a bad value names its field.
+    #[test]
+    fn test_p_random_replaces_frozen_outputs_in_the_test_phase_only() {
+        let cfg = ExperimentConfig::strength();
+        let s = sim2d::World::new(cfg.world.clone(), 1).unwrap().sense();
+        let outputs = |p: f64, testing: bool| {
+            let slot_cfg = SlotConfig {
+                test_p_random: p,
+                ..cfg.learners.c1
+            };
+            let mut slot = Slot::new(LcsId::C1, &slot_cfg, &cfg.lcs.c1, &cfg.task, 7).unwrap();
+            slot.set_learning(false);
+            slot.set_testing(testing);
+            (0..2_000).map(|_| slot.act(&s, 0b10)).collect::<Vec<u8>>()
+        };
+        let ones = |v: &[u8]| v.iter().filter(|&&o| o == 1).count();
+        let random = outputs(1.0, true);
+        assert!((900..1_100).contains(&ones(&random)), "{}", ones(&random));
+        assert_ne!(random, outputs(0.0, true));
+        // Outside the test phase the option does nothing.
+        assert_eq!(outputs(1.0, false), outputs(0.0, false));
+
+        let mut bad = cfg.learners;
+        bad.l2.test_p_random = 1.5;
+        let msg = bad.validate().unwrap_err().to_string();
+        assert!(msg.contains("learners.l2.test_p_random"), "{msg}");
     }
 }

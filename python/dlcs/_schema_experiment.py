@@ -61,6 +61,7 @@ class SlotConfig(Record):
     kind: LearnerKind = 'lcs'
     table: TableConfig = field(default_factory=lambda: TableConfig())
     test: TestKind = 'trained'
+    test_p_random: float = 0.0
 
 
 @dataclass(kw_only=True)
