@@ -228,9 +228,12 @@ pub enum Preset {
     /// The strength-based system as issue 12 fixed it (docs/DECISIONS.md S1-S10), in every
     /// slot, with the `feasible` sensors and coordinators reading the sensors: lcs-core's
     /// measured defaults (S8) with the bucket brigade off (the robot's reward is immediate) and
-    /// roulette winners when frozen (D8; power 6 in L1-L3, S11); L2 and L3 of 4,000 fully specific rules covered with
-    /// every output and no GA (S10: the GA's generalisations over the mask bits are wrong at
-    /// walls), C1 and C2 of 30. The base of the thesis's experiments on the fixed system.
+    /// roulette winners when frozen (D8); L2 and L3 of 4,000 (L2 8,000) fully specific rules
+    /// covered with every output and no GA (S10: the GA's generalisations over the mask bits
+    /// are wrong at walls), C1 and C2 of 30; since S12 L1 a table-like system of 2,000 fully
+    /// specific rules with optimistic strengths, frozen low levels choosing on their record
+    /// of rewarded wins with 2% random answers, frozen coordinators by roulette 6. The base of
+    /// the thesis's experiments on the fixed system.
     Strength,
     /// XCS (accuracy-based, Butz & Wilson 2001) in every slot, with the `feasible` sensors and
     /// coordinators reading the sensors (docs/DECISIONS.md X7): single-step updates (γ = 0, the
@@ -329,8 +332,53 @@ impl ExperimentConfig {
         }
     }
 
-    /// The `strength` preset (see [`Preset::Strength`]).
+    /// The `strength` preset (see [`Preset::Strength`]): S11's system with S12's changes.
+    ///
+    /// S12 (docs/DECISIONS.md): the low levels' frozen winners are drawn on their record of
+    /// rewarded wins (`reward_rate`, S9) instead of their strength, because a rule that was
+    /// never tried, or punished once, keeps most of its strength (the bid tax moves every
+    /// bidder's strength alike); L1 holds one fully specific rule per message and output
+    /// (covering with every output, no GA) with optimistic strengths (S0 = 12 above the
+    /// steady state R+/cbid = 10 of a correct rule without the bid tax, so that learning
+    /// tries every output of a message, as the table reference does); L2 starts from fully
+    /// specific random rules among 8,000 (random general rules answered the messages they
+    /// were never tried on); the coordinators draw their frozen winner by roulette 6; and 2%
+    /// of the low levels' test-phase outputs are random (the table's and XCS's 1%).
     pub fn strength() -> ExperimentConfig {
+        use lcs_core::auction::Selection;
+        use lcs_core::covering::Covering;
+        use lcs_core::ga::GaTrigger;
+        let mut c = ExperimentConfig::strength_s11();
+        for id in LcsId::ALL {
+            let slot = c.lcs.get_mut(id);
+            slot.auction.frozen_selection = match id {
+                LcsId::L1 => Selection::RewardRate { power: Some(8.0) },
+                LcsId::L2 | LcsId::L3 => Selection::RewardRate { power: Some(16.0) },
+                LcsId::C1 | LcsId::C2 => Selection::Roulette { power: 6.0 },
+            };
+            if !id.is_coordinator() {
+                c.learners.get_mut(id).test_p_random = 0.02;
+            }
+        }
+        let l1 = &mut c.lcs.l1;
+        l1.population = 2_000;
+        l1.p_general = 0.0;
+        l1.initial_strength = 12.0;
+        l1.tax.bid_tax = 0.0;
+        l1.auction.bid_sigma = 0.0;
+        l1.ga.trigger = GaTrigger::Never;
+        if let Covering::MultiAction { k, p_dont_care, .. } = &mut l1.covering {
+            *k = Some(16);
+            *p_dont_care = 0.0;
+        }
+        let l2 = &mut c.lcs.l2;
+        l2.population = 8_000;
+        l2.p_general = 0.0;
+        c
+    }
+
+    /// S11's `strength` preset, the base of S12's and of the `xcs` preset.
+    fn strength_s11() -> ExperimentConfig {
         use lcs_core::auction::Selection;
         use lcs_core::covering::Covering;
         use lcs_core::ga::GaTrigger;
@@ -388,7 +436,7 @@ impl ExperimentConfig {
     /// The `xcs` preset (see [`Preset::Xcs`]; docs/DECISIONS.md X7 has what was measured).
     pub fn xcs() -> ExperimentConfig {
         use lcs_core::xcs::XcsConfig;
-        let mut c = ExperimentConfig::strength();
+        let mut c = ExperimentConfig::strength_s11();
         for id in LcsId::ALL {
             let coordinator = id.is_coordinator();
             let slot = c.lcs.get_mut(id);

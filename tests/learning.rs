@@ -102,10 +102,11 @@ fn the_standard_dlcs_beats_random_on_every_behaviour() {
     assert!((chase.1 - 0.125).abs() < 0.02 && (coord.1 - 0.5).abs() < 0.02);
 }
 
-/// The `strength` preset (docs/DECISIONS.md S10, S11) against the thesis preset in the same
+/// The `strength` preset (docs/DECISIONS.md S10-S12) against the thesis preset in the same
 /// worlds: the frozen test phase of the fixed strength-based system
-/// is well above the thesis's (measured 0.714 ± 0.123 against 0.263 ± 0.193 on these seeds),
-/// and its robot delivers. Margins wide enough to fail only when its learning broke.
+/// is well above the thesis's (measured 0.809 ± 0.076 against 0.263 ± 0.193 on these seeds;
+/// 7.7 deliveries per 1,000 test iterations, 38 per test phase), and its robot delivers.
+/// Margins wide enough to fail only when its learning broke.
 #[test]
 fn the_fixed_strength_based_system_beats_the_thesis_protocol_in_the_test_phase() {
     let default = summaries(&ExperimentConfig::strength());
@@ -116,7 +117,7 @@ fn the_fixed_strength_based_system_beats_the_thesis_protocol_in_the_test_phase()
         &column(&thesis, Phase::C, Metric::Global),
     );
     assert!(
-        c.0 > 0.55 && c.0 > c.1 + 0.25,
+        c.0 > 0.70 && c.0 > c.1 + 0.35,
         "C global, strength vs thesis {c:?}"
     );
     let deliveries: f64 = default
@@ -126,7 +127,37 @@ fn the_fixed_strength_based_system_beats_the_thesis_protocol_in_the_test_phase()
         / default.len() as f64;
     println!("strength: {deliveries:.1} deliveries per test phase");
     assert!(
-        deliveries > 15.0,
+        deliveries > 20.0,
         "deliveries per 5,000-iteration test phase: {deliveries}"
     );
+}
+
+/// S12's `strength` preset on short runs (2,000-iteration phases, seeds 1000..1003): measured
+/// C global 0.877 ± 0.060 against the thesis preset's 0.209 ± 0.104, 4.3 deliveries per 1,000
+/// test iterations (0.5). Wide margins, a quick check that the preset still learns.
+#[test]
+fn the_strength_preset_learns_on_short_phases() {
+    let short = |mut c: ExperimentConfig| {
+        c.schedule.phase_length = Some(2_000);
+        (1000..1004)
+            .map(|seed| {
+                let mut e = Experiment::new(c.clone(), seed).unwrap();
+                e.run_to_end();
+                e.summary()
+            })
+            .collect::<Vec<_>>()
+    };
+    let strength = short(ExperimentConfig::strength());
+    let thesis = short(ExperimentConfig::thesis());
+    let c = report(
+        "C global (frozen), 2,000-iteration phases",
+        &column(&strength, Phase::C, Metric::Global),
+        &column(&thesis, Phase::C, Metric::Global),
+    );
+    assert!(c.0 > 0.70 && c.0 > c.1 + 0.35, "C global, strength vs thesis {c:?}");
+    let deliveries: u64 = strength
+        .iter()
+        .map(|s| s.phase(Phase::C).map_or(0, |p| p.events.deliveries))
+        .sum();
+    assert!(deliveries >= 8, "deliveries in 4 test phases of 2,000: {deliveries}");
 }
