@@ -2,7 +2,7 @@
 //! loaded again continues bit-identically — the same curves, summary, trajectory and rules as a
 //! run that was never interrupted.
 //!
-//! # Format (version 2)
+//! # Format (version 3)
 //!
 //! A small envelope around the postcard encoding of the whole `Experiment`, all integers
 //! little-endian:
@@ -15,7 +15,7 @@
 //! | n | crate version that wrote the file (UTF-8, e.g. `0.1.0`), for error messages |
 //! | 8 | payload length (u64) |
 //! | 8 | FNV-1a 64 checksum of all the bytes before it and of the payload (u64) |
-//! | .. | payload: postcard of [`Experiment`] |
+//! | .. | payload: postcard of [`Run`] (version 2: of [`Experiment`], read as `Run::Robot`) |
 //!
 //! Postcard is not self-describing: any change to the serialised state (a field added to a
 //! struct, a variant reordered) changes the payload, so it must come with a bump of
@@ -35,17 +35,25 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use serde::Serialize;
+
 use crate::error::Error;
 use crate::experiment::Experiment;
+use crate::run::Run;
+use crate::trials::TrialRun;
 
 /// First bytes of every checkpoint.
 pub const MAGIC: [u8; 4] = *b"DLCS";
 /// Format version this build writes, and the newest it reads.
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 /// Oldest format version this build reads (older payloads would need a migration). Version 2
 /// (the task seam: a learner per slot, ceiling counts, outcome counters) changed the state of
 /// every run, so version 1 files are refused with a message that says so.
+/// Version 3 wraps the state in [`Run`] (the robot or a benchmark environment); a version 2
+/// payload is the robot's `Experiment` alone and is read as `Run::Robot`.
 pub const MIN_FORMAT_VERSION: u16 = 2;
+/// The format whose payload is the robot's `Experiment` without the [`Run`] wrapper.
+const ROBOT_ONLY_VERSION: u16 = 2;
 /// File extension of checkpoints (without the dot).
 pub const EXTENSION: &str = "dlcs";
 /// Version of the crate that writes checkpoints.
@@ -193,7 +201,7 @@ fn read(path: &Path) -> Result<Vec<u8>, Error> {
     std::fs::read(path).map_err(|e| checkpoint_error(Some(path), format!("cannot read: {e}")))
 }
 
-fn decode(bytes: &[u8], path: Option<&Path>) -> Result<Experiment, Error> {
+fn decode(bytes: &[u8], path: Option<&Path>) -> Result<Run, Error> {
     let (header, payload) = read_envelope(bytes).map_err(|m| checkpoint_error(path, m))?;
     let undecodable = |why: String| {
         checkpoint_error(
@@ -204,16 +212,34 @@ fn decode(bytes: &[u8], path: Option<&Path>) -> Result<Experiment, Error> {
             ),
         )
     };
-    // The payload must be consumed exactly: leftover bytes mean the layout changed.
-    let (exp, rest) = postcard::take_from_bytes(payload).map_err(|e| undecodable(e.to_string()))?;
+    let decoded = if header.format_version == ROBOT_ONLY_VERSION {
+        postcard::take_from_bytes::<Experiment>(payload).map(|(e, rest)| (Run::Robot(e), rest))
+    } else {
+        postcard::take_from_bytes::<Run>(payload)
+    };
+    let (run, rest) = decoded.map_err(|e| undecodable(e.to_string()))?;
     if !rest.is_empty() {
         return Err(undecodable(format!("{} bytes left over", rest.len())));
     }
-    Ok(exp)
+    Ok(run)
 }
 
-/// Write `bytes` to `path` atomically: temporary file in the same directory, sync, rename,
-/// sync the directory.
+/// [`Run`]'s encoding of a borrowed run (the same variants in the same order, so the bytes are
+/// a `Run`'s), without cloning it.
+#[derive(Serialize)]
+enum RunRef<'a> {
+    Robot(&'a Experiment),
+    Trials(&'a TrialRun),
+}
+
+fn encode(run: RunRef<'_>) -> Vec<u8> {
+    // Postcard fails only on sequences of unknown length; the state has none.
+    let payload = postcard::to_stdvec(&run).expect("the run's state serialises");
+    let mut out = Vec::with_capacity(payload.len() + 32 + CRATE_VERSION.len());
+    write_envelope(&payload, &mut out);
+    out
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     let fail = |what: &str, e: std::io::Error| checkpoint_error(Some(path), format!("{what}: {e}"));
     let dir = match path.parent() {
@@ -247,31 +273,105 @@ fn sync_dir(_dir: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
+/// What can be checkpointed: the robot's run, a benchmark run, either ([`Run`]).
+pub trait Checkpoint {
+    /// The whole run as a checkpoint (envelope + postcard), e.g. for Python pickling.
+    fn to_checkpoint_bytes(&self) -> Vec<u8>;
+    /// Iterations run (names rotated checkpoints).
+    fn checkpoint_iterations(&self) -> u64;
+
+    /// Save the run to `path`, atomically (see the module docs).
+    fn save(&self, path: impl AsRef<Path>) -> Result<(), Error>
+    where
+        Self: Sized,
+    {
+        write_atomic(path.as_ref(), &self.to_checkpoint_bytes())
+    }
+}
+
+impl Checkpoint for Experiment {
+    fn to_checkpoint_bytes(&self) -> Vec<u8> {
+        encode(RunRef::Robot(self))
+    }
+    fn checkpoint_iterations(&self) -> u64 {
+        self.iterations()
+    }
+}
+
+impl Checkpoint for TrialRun {
+    fn to_checkpoint_bytes(&self) -> Vec<u8> {
+        encode(RunRef::Trials(self))
+    }
+    fn checkpoint_iterations(&self) -> u64 {
+        self.iterations()
+    }
+}
+
+impl Checkpoint for Run {
+    fn to_checkpoint_bytes(&self) -> Vec<u8> {
+        match self {
+            Run::Robot(e) => Checkpoint::to_checkpoint_bytes(e),
+            Run::Trials(t) => t.to_checkpoint_bytes(),
+        }
+    }
+    fn checkpoint_iterations(&self) -> u64 {
+        self.runner().iterations()
+    }
+}
+
+/// The robot's experiment of a decoded run, or an error saying what the file holds instead.
+fn robot_of(run: Run, path: Option<&Path>) -> Result<Experiment, Error> {
+    match run {
+        Run::Robot(e) => Ok(e),
+        Run::Trials(t) => Err(checkpoint_error(
+            path,
+            format!(
+                "holds a run on the {} environment, not the robot's: load it as a Run \
+                 (dlcs::Run::load; Python: dlcs.Experiment.load)",
+                t.config().environment.kind.name()
+            ),
+        )),
+    }
+}
+
 impl Experiment {
     /// The whole run as a checkpoint (envelope + postcard), e.g. for Python pickling.
     pub fn to_checkpoint_bytes(&self) -> Vec<u8> {
-        // Postcard fails only on sequences of unknown length; the state has none.
-        let payload = postcard::to_stdvec(self).expect("experiment state serialises");
-        let mut out = Vec::with_capacity(payload.len() + 32 + CRATE_VERSION.len());
-        write_envelope(&payload, &mut out);
-        out
+        Checkpoint::to_checkpoint_bytes(self)
     }
 
     /// A run from [`Experiment::to_checkpoint_bytes`]; resumes bit-identically.
     pub fn from_checkpoint_bytes(bytes: &[u8]) -> Result<Experiment, Error> {
-        decode(bytes, None)
+        robot_of(decode(bytes, None)?, None)
     }
 
     /// Save the run to `path`, atomically (see the module docs).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), Error> {
-        write_atomic(path.as_ref(), &self.to_checkpoint_bytes())
+        Checkpoint::save(self, path)
     }
 
     /// Load a run saved with [`Experiment::save`]. The file is only read.
     pub fn load(path: impl AsRef<Path>) -> Result<Experiment, Error> {
         let path = path.as_ref();
-        decode(&read(path)?, Some(path))
+        robot_of(decode(&read(path)?, Some(path))?, Some(path))
     }
+}
+
+impl Run {
+    /// A run of either kind from its checkpoint bytes.
+    pub fn from_checkpoint_bytes(bytes: &[u8]) -> Result<Run, Error> {
+        decode(bytes, None)
+    }
+}
+
+/// Save any run atomically (see the module docs).
+pub fn save_run(run: &Run, path: &Path) -> Result<(), Error> {
+    Checkpoint::save(run, path)
+}
+
+/// Load any run: the robot's or a benchmark environment's. The file is only read.
+pub fn load_run(path: &Path) -> Result<Run, Error> {
+    decode(&read(path)?, Some(path))
 }
 
 /// Name of the rotated checkpoint of a run at `iterations`.
@@ -320,8 +420,8 @@ pub fn latest(dir: impl AsRef<Path>) -> Result<Option<PathBuf>, Error> {
 
 /// Save `exp` into `dir` as `ckpt-<iterations>.dlcs` (creating `dir`), then delete the oldest
 /// rotated checkpoints so that `keep >= 1` remain. Returns the path written.
-pub fn save_rotating(
-    exp: &Experiment,
+pub fn save_rotating<R: Checkpoint>(
+    exp: &R,
     dir: impl AsRef<Path>,
     keep: usize,
 ) -> Result<PathBuf, Error> {
@@ -334,7 +434,7 @@ pub fn save_rotating(
     }
     std::fs::create_dir_all(dir)
         .map_err(|e| checkpoint_error(Some(dir), format!("cannot create the directory: {e}")))?;
-    let path = dir.join(rotation_name(exp.iterations()));
+    let path = dir.join(rotation_name(exp.checkpoint_iterations()));
     exp.save(&path)?;
     let all = list(dir)?;
     for (_, old) in &all[..all.len().saturating_sub(keep)] {

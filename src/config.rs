@@ -299,6 +299,10 @@ pub struct ExperimentConfig {
     pub l1_flag_required: bool,
     pub recording: RecordingConfig,
     pub controller: ControllerKind,
+    /// The environment the run drives: the robot (default; every section above) or one of
+    /// lcs-core's benchmark tasks (a maze, the multiplexer) with its own learner
+    /// ([`crate::trials`]).
+    pub environment: crate::trials::EnvironmentConfig,
 }
 
 impl Default for ExperimentConfig {
@@ -326,6 +330,7 @@ impl ExperimentConfig {
             l1_flag_required: false,
             recording: RecordingConfig::default(),
             controller: ControllerKind::Dlcs,
+            environment: crate::trials::EnvironmentConfig::default(),
         }
     }
 
@@ -494,6 +499,7 @@ impl ExperimentConfig {
             }
         }
         config.lcs.fit_to(&config.task);
+        config.environment.fit();
         config.validate()?;
         Ok(config)
     }
@@ -531,6 +537,7 @@ impl ExperimentConfig {
             }
         }
         self.learners.validate()?;
+        self.environment.validate()?;
         self.world.validate().map_err(world_error)?;
         self.schedule.validate()?;
         for (field, v) in [

@@ -74,6 +74,16 @@ impl Experiment {
     /// Validate the config and set up phase 1 (fresh world, learning switches).
     pub fn new(config: ExperimentConfig, seed: u64) -> Result<Experiment, Error> {
         config.validate()?;
+        if !config.environment.is_robot() {
+            return Err(Error::config(
+                "environment.kind",
+                format!(
+                    "{}: an Experiment runs the robot; run this environment as a \
+                     dlcs::Run (or dlcs::TrialRun)",
+                    config.environment.kind.name()
+                ),
+            ));
+        }
         let controller = Controller::new(&config, seed)?;
         let world = World::new(config.world.clone(), derive_seed(seed, WORLD_STREAM))
             .map_err(world_setup_error)?;

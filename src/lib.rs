@@ -24,13 +24,17 @@ pub mod error;
 pub mod experiment;
 pub mod hierarchy;
 pub mod metrics;
+pub mod run;
 pub mod schedule;
 pub mod slots;
 pub mod task;
+pub mod trials;
 
 pub use config::{ExperimentConfig, Preset};
 pub use error::Error;
 pub use experiment::Experiment;
 pub use hierarchy::LcsId;
 pub use metrics::{Curves, Metric, Summary};
+pub use run::{Run, Runner};
 pub use schedule::Phase;
+pub use trials::TrialRun;

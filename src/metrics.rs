@@ -101,11 +101,20 @@ pub const POOLED_BASIC: u8 = 7;
 /// Curve phase code of P_coord (B1, B2 pooled by t).
 pub const POOLED_COORD: u8 = 8;
 
+/// Label of a curve metric code: the robot's metrics and the benchmark runs' measures
+/// ([`crate::trials::TrialMetric`]).
+pub fn metric_label(code: u8) -> Option<&'static str> {
+    Metric::from_code(code)
+        .map(Metric::name)
+        .or_else(|| crate::trials::TrialMetric::from_code(code).map(|m| m.name()))
+}
+
 /// Label of a curve phase code: the phase names, `A` for P_basic and `B` for P_coord.
 pub fn phase_label(code: u8) -> &'static str {
     match code {
         POOLED_BASIC => "A",
         POOLED_COORD => "B",
+        crate::trials::TRIALS_PHASE => "T",
         c => Phase::from_code(c).map_or("?", Phase::name),
     }
 }
@@ -299,9 +308,15 @@ impl Curves {
     }
 
     fn push(&mut self, phase: u8, t: u64, metric: Metric, c: &Counts) {
+        self.push_code(phase, t, metric.code(), c);
+    }
+
+    /// One row under raw phase and metric codes (the benchmark runs' `T` and trial measures,
+    /// [`crate::trials`]).
+    pub fn push_code(&mut self, phase: u8, t: u64, metric: u8, c: &Counts) {
         self.phase.push(phase);
         self.t.push(t);
-        self.metric.push(metric.code());
+        self.metric.push(metric);
         self.cumulative.push(c.cumulative());
         self.window.push(c.window());
         self.cum_correct.push(c.cum_correct);

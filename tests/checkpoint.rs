@@ -378,14 +378,15 @@ fn bad_files_give_typed_errors_and_stay_untouched() {
     assert!(m.starts_with("not a dlcs checkpoint"), "{m}");
     // A newer format.
     let mut newer = good.clone();
-    newer[4..6].copy_from_slice(&3u16.to_le_bytes());
+    let next = FORMAT_VERSION + 1;
+    newer[4..6].copy_from_slice(&next.to_le_bytes());
     let v = checkpoint::CRATE_VERSION;
     let m = load_bad(dir.path(), "newer.dlcs", &newer);
     assert_eq!(
         m,
         format!(
-            "written by format version 3 (dlcs {v}), this build reads up to {FORMAT_VERSION} \
-             (dlcs {v})"
+            "written by format version {next} (dlcs {v}), this build reads up to \
+             {FORMAT_VERSION} (dlcs {v})"
         )
     );
     // A missing file names the path too.
@@ -450,11 +451,33 @@ fn rotation_keeps_the_newest_checkpoints() {
 
 // ---- golden file ---------------------------------------------------------------------------
 
-const GOLDEN: &str = "tests/data/tiny-v2.dlcs";
+const GOLDEN: &str = "tests/data/tiny-v3.dlcs";
+/// A checkpoint of format version 2 (the robot's `Experiment` without the `Run` wrapper of
+/// version 3), still read.
+const GOLDEN_V2: &str = "tests/data/tiny-v2.dlcs";
 /// A checkpoint of the first format, from before the task seam.
 const GOLDEN_V1: &str = "tests/data/tiny-v1.dlcs";
 const GOLDEN_SEED: u64 = 2024;
 const GOLDEN_ITERATIONS: u64 = 50;
+
+/// A checkpoint of format version 2 loads as the robot's run and goes on to the end.
+#[test]
+fn a_checkpoint_of_format_version_2_still_loads() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(GOLDEN_V2);
+    assert_eq!(checkpoint::inspect(&path).unwrap().format_version, 2);
+    let mut e = Experiment::load(&path).unwrap();
+    assert_eq!((e.seed(), e.iterations()), (GOLDEN_SEED, GOLDEN_ITERATIONS));
+    let mut fresh = Experiment::new(tiny(), GOLDEN_SEED).unwrap();
+    fresh.run(GOLDEN_ITERATIONS);
+    assert!(
+        state(&e) == state(&fresh),
+        "the version-2 state is today's run's state"
+    );
+    assert_eq!(e.run_to_end(), 120 - GOLDEN_ITERATIONS);
+    // Saved again, it is written in the current format.
+    let again = Experiment::from_checkpoint_bytes(&e.to_checkpoint_bytes()).unwrap();
+    assert!(state(&again) == state(&e));
+}
 
 /// A checkpoint of format version 1 is refused with a message naming both versions, and the
 /// file is left as it was.

@@ -18,6 +18,7 @@
 use std::collections::VecDeque;
 
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
 use super::{Environment, Outcome};
 use crate::error::Error;
@@ -35,7 +36,7 @@ const MOVES: [(i64, i64); 8] = [
     (-1, -1),
 ];
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 enum Cell {
     Empty,
     /// Obstacle of kind 0 ('O') or 1 ('Q').
@@ -44,8 +45,11 @@ enum Cell {
     Food(u8),
 }
 
-/// The literature's mazes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// The literature's mazes (in configs by their lower-case names, `woods1` ...).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum MazeName {
     Woods1,
     Woods2,
@@ -163,7 +167,7 @@ impl MazeName {
     }
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Maze {
     width: usize,
     height: usize,

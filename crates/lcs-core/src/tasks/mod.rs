@@ -15,7 +15,7 @@ pub mod trials;
 
 pub use maze::{Maze, MazeName};
 pub use multiplexer::{Multiplexer, multiplexer, multiplexer_output};
-pub use trials::{TrialReport, Trials, run_trials};
+pub use trials::{ExploitTrial, TrialReport, Trials, explore_exploit_pair, run_trials};
 
 /// What one action earned.
 #[derive(Debug, Clone, Copy, PartialEq)]

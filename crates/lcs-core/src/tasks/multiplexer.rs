@@ -2,6 +2,7 @@
 //! of `2^k` data bits, the correct output. 6, 11, 20 and 37 bits are k = 2, 3, 4, 5.
 
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
 use super::{Environment, Outcome};
 use crate::condition::low_mask;
@@ -37,7 +38,7 @@ pub fn multiplexer(address_bits: u32, n: usize, seed: u64) -> (Vec<u64>, Vec<u64
 
 /// The multiplexer as an [`Environment`]: each problem is one uniformly random message; the
 /// correct output earns `reward` (default 1), the other `punishment` (default 0).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Multiplexer {
     address_bits: u32,
     len: usize,

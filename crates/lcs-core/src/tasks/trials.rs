@@ -9,11 +9,13 @@
 //! (`truncate_problem`: the last state is not terminal, so multi-step learners drop the credit
 //! that waits for its successor).
 
+use serde::{Deserialize, Serialize};
+
 use super::Environment;
 use crate::learner::Learner;
 
 /// How to run the trials.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Trials {
     /// Explore trials; each is followed by one exploit trial.
     pub explore_trials: u64,
@@ -109,6 +111,44 @@ where
     (steps, correct, finished)
 }
 
+/// What one exploit trial measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ExploitTrial {
+    /// Steps taken (≤ the step limit).
+    pub steps: u32,
+    /// Steps whose action the environment called correct.
+    pub correct_steps: u32,
+    /// Whether the trial ended before the step limit.
+    pub finished: bool,
+}
+
+/// One explore trial followed by one exploit trial (the field's unit of a benchmark run);
+/// returns what the exploit trial measured. Leaves the learner exploring.
+pub fn explore_exploit_pair<L, E>(learner: &mut L, env: &mut E, trials: &Trials) -> ExploitTrial
+where
+    L: Learner + ?Sized,
+    E: Environment + ?Sized,
+{
+    let limit = trials.step_limit.max(1);
+    learner.set_explore(true);
+    trial(learner, env, limit);
+    learner.set_explore(false);
+    let was_learning = learner.learning();
+    if trials.freeze_exploit {
+        learner.set_learning(false);
+    }
+    let (steps, correct_steps, finished) = trial(learner, env, limit);
+    if trials.freeze_exploit {
+        learner.set_learning(was_learning);
+    }
+    learner.set_explore(true);
+    ExploitTrial {
+        steps,
+        correct_steps,
+        finished,
+    }
+}
+
 /// `trials.explore_trials` explore trials, each followed by an exploit trial.
 pub fn run_trials<L, E>(learner: &mut L, env: &mut E, trials: &Trials) -> TrialReport
 where
@@ -122,23 +162,11 @@ where
         correct_steps: Vec::with_capacity(n),
         finished: Vec::with_capacity(n),
     };
-    let limit = trials.step_limit.max(1);
-    let was_learning = learner.learning();
     for _ in 0..n {
-        learner.set_explore(true);
-        trial(learner, env, limit);
-        learner.set_explore(false);
-        if trials.freeze_exploit {
-            learner.set_learning(false);
-        }
-        let (steps, correct, finished) = trial(learner, env, limit);
-        if trials.freeze_exploit {
-            learner.set_learning(was_learning);
-        }
-        report.steps.push(steps);
-        report.correct_steps.push(correct);
-        report.finished.push(finished);
+        let e = explore_exploit_pair(learner, env, trials);
+        report.steps.push(e.steps);
+        report.correct_steps.push(e.correct_steps);
+        report.finished.push(e.finished);
     }
-    learner.set_explore(true);
     report
 }
