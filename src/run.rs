@@ -27,9 +27,9 @@ pub trait Runner {
     fn phase_t(&self) -> u64;
     /// The strided curves (phase code, t, metric code, cumulative, window, counts).
     fn curves(&self) -> &Curves;
-    /// The summary as JSON: `{"phases": [{"phase", "iterations", "complete", "metrics",
+    /// The summary as JSON text: `{"phases": [{"phase", "iterations", "complete", "metrics",
     /// "events"}], "p_basic", "p_coord"}`.
-    fn summary_json(&self) -> serde_json::Value;
+    fn summary_json(&self) -> String;
 }
 
 impl Runner for Experiment {
@@ -60,8 +60,9 @@ impl Runner for Experiment {
     fn curves(&self) -> &Curves {
         Experiment::curves(self)
     }
-    fn summary_json(&self) -> serde_json::Value {
-        serde_json::to_value(self.summary()).expect("the summary serialises")
+    fn summary_json(&self) -> String {
+        // The summary's own field order (a `serde_json::Value` would sort the keys).
+        self.summary().to_json()
     }
 }
 
@@ -93,8 +94,8 @@ impl Runner for TrialRun {
     fn curves(&self) -> &Curves {
         TrialRun::curves(self)
     }
-    fn summary_json(&self) -> serde_json::Value {
-        TrialRun::summary_json(self)
+    fn summary_json(&self) -> String {
+        TrialRun::summary_json(self).to_string()
     }
 }
 

@@ -10,7 +10,9 @@ from ._schema_lcs import AlgorithmXcs, AuctionConfig, CoveringMultiAction, GaCon
 from ._schema_world import WorldConfig
 
 ControllerKind: TypeAlias = Literal['dlcs', 'random', 'oracle']
+EnvironmentKind: TypeAlias = Literal['robot', 'maze', 'multiplexer']
 LearnerKind: TypeAlias = Literal['lcs', 'table', 'oracle', 'random']
+MazeName: TypeAlias = Literal['woods1', 'woods2', 'maze4', 'maze5', 'maze6', 'woods14']
 TestKind: TypeAlias = Literal['oracle', 'random', 'trained']
 RewardKind: TypeAlias = Literal['constant', 'enhanced']
 ScheduleKind: TypeAlias = Literal['staged', 'holistic']
@@ -24,6 +26,7 @@ SensorProfile: TypeAlias = Literal['thesis', 'feasible']
 class ExperimentConfig(Record, ConfigMixin):
     """One experiment run's configuration."""
     controller: ControllerKind = 'dlcs'
+    environment: EnvironmentConfig = field(default_factory=lambda: EnvironmentConfig())
     l1_flag_required: bool = False
     lcs: LcsConfigs = field(default_factory=lambda: LcsConfigs())
     learners: LearnerConfigs = field(default_factory=lambda: LearnerConfigs())
@@ -32,6 +35,28 @@ class ExperimentConfig(Record, ConfigMixin):
     schedule: ScheduleConfig = field(default_factory=lambda: ScheduleConfig())
     task: TaskConfig = field(default_factory=lambda: TaskConfig())
     world: WorldConfig = field(default_factory=lambda: WorldConfig())
+
+
+@dataclass(kw_only=True)
+class EnvironmentConfig(Record):
+    """`environment` in the experiment config. With `kind = "robot"` (the default) the rest of this section is unused; otherwise the robot's sections are."""
+    address_bits: int = 2
+    kind: EnvironmentKind = 'robot'
+    lcs: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=3, algorithm=AlgorithmXcs(do_action_set_subsumption=False), condition_len=16, p_general=0.33, population=800))
+    learner: LearnerKind = 'lcs'
+    maze: MazeName = 'woods1'
+    step_limit: int = 50
+    table: TableConfig = field(default_factory=lambda: TableConfig())
+    trials: int = 4000
+
+
+@dataclass(kw_only=True)
+class TableConfig(Record):
+    epsilon: float = 1.0
+    gamma: float = 0.71
+    initial_value: float = 0.0
+    step_size: float | None = 0.2
+    test_epsilon: float = 0.0
 
 
 @dataclass(kw_only=True)
@@ -59,17 +84,8 @@ class SlotConfig(Record):
     """One slot's learner choice (`learners.<slot>` in the experiment config)."""
     explore_rate: float = 0.5
     kind: LearnerKind = 'lcs'
-    table: TableConfig = field(default_factory=lambda: TableConfig())
+    table: TableConfig = field(default_factory=lambda: TableConfig(epsilon=0.1, gamma=0.0, initial_value=1.0, step_size=None, test_epsilon=0.01))
     test: TestKind = 'trained'
-
-
-@dataclass(kw_only=True)
-class TableConfig(Record):
-    epsilon: float = 0.1
-    gamma: float = 0.0
-    initial_value: float = 1.0
-    step_size: float | None = None
-    test_epsilon: float = 0.01
 
 
 @dataclass(kw_only=True)
@@ -114,4 +130,4 @@ class TaskConfig(Record):
 
 
 
-__all__ = ['ControllerKind', 'CoordinatorInputs', 'ExperimentConfig', 'LcsConfigs', 'LearnerConfigs', 'LearnerKind', 'Phase', 'Profile', 'RecordingConfig', 'RewardConfig', 'RewardKind', 'ScheduleConfig', 'ScheduleKind', 'SensorProfile', 'SlotConfig', 'TableConfig', 'TaskConfig', 'TestKind']
+__all__ = ['ControllerKind', 'CoordinatorInputs', 'EnvironmentConfig', 'EnvironmentKind', 'ExperimentConfig', 'LcsConfigs', 'LearnerConfigs', 'LearnerKind', 'MazeName', 'Phase', 'Profile', 'RecordingConfig', 'RewardConfig', 'RewardKind', 'ScheduleConfig', 'ScheduleKind', 'SensorProfile', 'SlotConfig', 'TableConfig', 'TaskConfig', 'TestKind']

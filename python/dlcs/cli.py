@@ -29,6 +29,7 @@ from .commands import (
     cmd_sweep,
 )
 from .references import REFERENCES
+from .trials import ENVIRONMENTS
 
 def _common_options(
     p: argparse.ArgumentParser,
@@ -108,6 +109,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="reference controllers run beside the DLCS in the same worlds (default: all three)")
     run.add_argument("--no-baseline", dest="baselines", action="store_const", const=[],
                      help="no reference columns")
+    run.add_argument("--environment", choices=ENVIRONMENTS, metavar="NAME",
+                     help="what the run drives: robot (default), a maze (woods1 woods2 maze4 maze5 maze6 "
+                     "woods14) or a multiplexer (mux6 mux11 mux20 mux37), with its learner from "
+                     "[environment] (default XCS) beside the table and random references")
+    run.add_argument("--trials", type=_int_in(1, None), metavar="N",
+                     help="explore / exploit trial pairs of a benchmark environment (environment.trials)")
     run.add_argument("--checkpoint-every", type=_int_in(1, None), metavar="K",
                      help="save each run every K iterations under OUT/checkpoints/seed-N/ (newest 3 kept)")
     run.add_argument("--resume", type=Path, metavar="DIR",

@@ -38,6 +38,12 @@ def _load_config(args: argparse.Namespace, preset: str = "default") -> Experimen
         cfg = ExperimentConfig.preset(preset)
     if getattr(args, "sensors", None):
         cfg.task.sensors = args.sensors
+    if getattr(args, "environment", None):
+        from .trials import set_environment
+
+        set_environment(cfg, args.environment)
+    if getattr(args, "trials", None) is not None:
+        cfg.environment.trials = args.trials
     if args.profile:
         cfg.schedule.profile = args.profile
     if args.phase_length is not None:
@@ -86,7 +92,59 @@ def cmd_run(args: argparse.Namespace) -> int:
     out, seeds = _resume_plan(args) if args.resume else (Path(args.out), _seeds(args))
     cfg = _load_config(args)
     with claim_output(out, "--resume" if args.resume else "--out"):
+        if cfg.environment.kind != "robot":
+            return _train_trials(args, cfg, out, seeds)
         return _train(args, cfg, out, seeds)
+
+
+def _train_trials(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: list[int]) -> int:
+    """`dlcs run` on a benchmark environment: the learner beside the table and random learners in
+    the same environment (same seeds); the field's measures over the last exploit trials."""
+    from .tables import compare_table
+    from .trials import TRIAL_REFERENCES, environment_name, plot_trials, trial_reference_config, trials_table
+
+    jobs = args.jobs or default_jobs()
+    runs, name = len(seeds), environment_name(cfg)
+    learner = cfg.environment.learner
+    label = cfg.environment.lcs.algorithm.kind if learner == "lcs" else learner
+    print(f"dlcs {__version__}: {label} on {name}, {cfg.environment.trials} explore / exploit trial pairs, "
+          f"{runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
+    cfg.to_toml(out / "config.toml")
+    meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every, "finished": False}
+    write_text(json.dumps(meta, indent=2), out / "run.json")
+    ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
+    t0 = time.perf_counter()
+    results = run_many(cfg, seeds, jobs=jobs, progress=not args.quiet, desc=f"{label} runs",
+                       checkpoint_root=ckpt_root, checkpoint_every=args.checkpoint_every,
+                       final_root=out / "final")
+    elapsed = time.perf_counter() - t0
+    curves, summary = combine(results, "curves"), combine(results, "summary")
+    tables = {str(label): trials_table(summary)}
+    sets = {str(label): curves}
+    refs = [r for r in args.baselines if r in TRIAL_REFERENCES and r != learner]
+    for ref_name in refs:
+        ref = run_many(trial_reference_config(cfg, ref_name), seeds, jobs=jobs, progress=not args.quiet,
+                       desc=f"{ref_name} reference")
+        ref_summary = combine(ref, "summary")
+        tables[ref_name] = trials_table(ref_summary)
+        sets[ref_name] = combine(ref, "curves")
+        write_parquet(ref_summary, out / f"{ref_name}_summary.parquet")
+    print()
+    print(f"{name}: the last {cfg.recording.window} exploit trials of {cfg.environment.trials}, "
+          f"mean ± SD over {runs} runs ({elapsed:.1f} s for {label}):")
+    print(compare_table(tables))
+    print()
+    write_parquet(curves, out / "curves.parquet")
+    write_parquet(summary, out / "summary.parquet")
+    write_parquet(combine(results, "events"), out / "events.parquet")
+    write_parquet(tables[str(label)], out / "performance.parquet")
+    plot_trials(sets, out / "curves.png",
+                title=f"{name}: exploit trials (moving window of {cfg.recording.window}), mean ± SD over {runs} runs")
+    meta.update(finished=True, seconds=elapsed, baselines=refs)
+    write_text(json.dumps(meta, indent=2), out / "run.json")
+    print(f"wrote {out}/: curves.parquet summary.parquet events.parquet performance.parquet config.toml "
+          "curves.png, final/seed-*.dlcs")
+    return 0
 
 
 def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: list[int]) -> int:

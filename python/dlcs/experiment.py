@@ -135,6 +135,12 @@ class Experiment:
         return self._exp.seed
 
     @property
+    def environment(self) -> str:
+        """What the run drives: ``"robot"``, ``"maze"`` or ``"multiplexer"``
+        (``config.environment.kind``; see :mod:`dlcs.trials`)."""
+        return str(self.config.environment.kind)
+
+    @property
     def finished(self) -> bool:
         return self._exp.finished
 
@@ -314,7 +320,8 @@ class Experiment:
         return data
 
     def rules(self, lcs: str) -> pl.DataFrame:
-        """The population of one LCS: ``"l1"``, ``"l2"``, ``"l3"``, ``"c1"`` or ``"c2"``."""
+        """The population of one LCS: ``"l1"``, ``"l2"``, ``"l3"``, ``"c1"`` or ``"c2"``; of a
+        benchmark run's one learner: ``"learner"``."""
         return pl.DataFrame(self._exp.rules(lcs))
 
     def __repr__(self) -> str:

@@ -31,6 +31,7 @@ PHASE_TITLES: dict[str, str] = {
     "H": "holistic: all five learn at once",
     "A": "basic behaviours pooled (A1-A3)",
     "B": "coordinators (B1 + B2, LCSC1 + LCSC2)",
+    "T": "benchmark environment: explore / exploit trials",
 }
 METRIC_LABELS: dict[str, str] = {
     "chase": "chasing",
@@ -42,6 +43,9 @@ METRIC_LABELS: dict[str, str] = {
     "flag": "LCS-3 flag in calm",
     "basic": "basic behaviours (pooled)",
     "coord": "coordinators (LCSC1+LCSC2)",
+    "steps": "steps per exploit trial",
+    "finished": "exploit trials finished before the step limit",
+    "correct": "correct actions in exploit trials",
 }
 
 

@@ -112,7 +112,7 @@ def run_task(task: Task) -> RunResult:
         curves=exp.curves(),
         summary=exp.summary(),
         events=exp.events(),
-        trajectory=exp.trajectory(),
+        trajectory=exp.trajectory() if exp.environment == "robot" else pl.DataFrame(),
         ceilings=exp.ceilings(),
         name=task.name,
         iterations=exp.iterations,

@@ -1,4 +1,5 @@
-//! `dlcs-rs`: run one experiment from Rust alone and print its results as JSON.
+//! `dlcs-rs`: run one experiment from Rust alone (the robot, or a benchmark environment:
+//! `environment.kind`) and print its results as JSON.
 //!
 //! ```text
 //! cargo run --release --bin dlcs-rs -- [--config FILE.toml|FILE.json] [--seed N] [--iterations N]
@@ -9,7 +10,7 @@
 
 use std::process::ExitCode;
 
-use dlcs::{Experiment, ExperimentConfig};
+use dlcs::{ExperimentConfig, Run};
 
 fn main() -> ExitCode {
     match run() {
@@ -57,12 +58,10 @@ fn run() -> Result<(), String> {
             other => return Err(format!("unknown argument '{other}' (see --help)")),
         }
     }
-    let mut exp = Experiment::new(config, seed).map_err(|e| e.to_string())?;
+    let mut run = Run::new(config, seed).map_err(|e| e.to_string())?;
+    let exp = run.runner_mut();
     let t0 = std::time::Instant::now();
-    let ran = match iterations {
-        Some(n) => exp.run(n),
-        None => exp.run_to_end(),
-    };
+    let ran = exp.run(iterations.unwrap_or(u64::MAX));
     let run_seconds = t0.elapsed().as_secs_f64();
     if timing_only {
         println!(
@@ -75,7 +74,7 @@ fn run() -> Result<(), String> {
     let out = serde_json::json!({
         "seed": seed,
         "iterations": ran,
-        "summary": serde_json::from_str::<serde_json::Value>(&exp.summary().to_json()).map_err(|e| e.to_string())?,
+        "summary": serde_json::from_str::<serde_json::Value>(&exp.summary_json()).map_err(|e| e.to_string())?,
         "curves": {
             "phase": c.phase, "t": c.t, "metric": c.metric,
             "cumulative": c.cumulative, "window": c.window,

@@ -1,4 +1,7 @@
-//! `dlcs._core.Experiment`: one run of the five-LCS controller through its schedule.
+//! `dlcs._core.Experiment`: one run through the runner seam (`dlcs::Run`): the five-LCS robot
+//! controller through its schedule, or a learner on a benchmark environment (a maze, the
+//! multiplexer; `environment.kind`). What only the robot has (trajectory, layout, slots'
+//! probes) is refused by name on a benchmark run.
 //!
 //! The class is `frozen` with the experiment behind a mutex, so that `request_stop()` can be
 //! called from another thread (a Dask worker's, a signal handler's) while `run` is busy with the
@@ -8,8 +11,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
+use dlcs::checkpoint::Checkpoint;
+use dlcs::metrics::metric_label;
 use dlcs::metrics::phase_label;
-use dlcs::{Experiment, ExperimentConfig, LcsId, Metric};
+use dlcs::trials::TrialLearner;
+use dlcs::{Experiment, ExperimentConfig, LcsId, Run};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
@@ -19,7 +25,7 @@ use crate::errors::{config_error, controller_error};
 
 #[pyclass(module = "dlcs._core", name = "Experiment", frozen)]
 pub struct PyExperiment {
-    inner: Mutex<Experiment>,
+    inner: Mutex<Run>,
     /// Set by `request_stop`; consumed by the `run` call that sees it.
     stop: Arc<AtomicBool>,
     /// Whether the last `run` call returned early because of a stop request or its time budget.
@@ -27,7 +33,7 @@ pub struct PyExperiment {
 }
 
 impl PyExperiment {
-    fn lock(&self) -> PyResult<MutexGuard<'_, Experiment>> {
+    fn lock(&self) -> PyResult<MutexGuard<'_, Run>> {
         self.inner
             .lock()
             .map_err(|_| PyRuntimeError::new_err("experiment poisoned by an earlier panic"))
@@ -35,7 +41,7 @@ impl PyExperiment {
 }
 
 impl PyExperiment {
-    fn wrap(inner: Experiment) -> Self {
+    fn wrap(inner: Run) -> Self {
         Self {
             inner: Mutex::new(inner),
             stop: Arc::new(AtomicBool::new(false)),
@@ -50,14 +56,14 @@ impl PyExperiment {
     #[pyo3(signature = (config_json, *, seed = 0))]
     fn new(config_json: &str, seed: u64) -> PyResult<Self> {
         let config = ExperimentConfig::from_json_str(config_json).map_err(controller_error)?;
-        let inner = Experiment::new(config, seed).map_err(controller_error)?;
+        let inner = Run::new(config, seed).map_err(controller_error)?;
         Ok(Self::wrap(inner))
     }
 
     /// Save the whole run (versioned envelope, postcard) to `path`, atomically.
     fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         let exp = self.lock()?;
-        let exp: &Experiment = &exp;
+        let exp: &Run = &exp;
         py.detach(|| exp.save(&path)).map_err(controller_error)
     }
 
@@ -70,7 +76,7 @@ impl PyExperiment {
         keep: usize,
     ) -> PyResult<std::path::PathBuf> {
         let exp = self.lock()?;
-        let exp: &Experiment = &exp;
+        let exp: &Run = &exp;
         py.detach(|| dlcs::checkpoint::save_rotating(exp, &directory, keep))
             .map_err(controller_error)
     }
@@ -78,9 +84,7 @@ impl PyExperiment {
     /// Load a run saved with `save`; it resumes bit-identically. The file is only read.
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        let exp = py
-            .detach(|| Experiment::load(&path))
-            .map_err(controller_error)?;
+        let exp = py.detach(|| Run::load(&path)).map_err(controller_error)?;
         Ok(Self::wrap(exp))
     }
 
@@ -93,7 +97,7 @@ impl PyExperiment {
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
         Ok(Self::wrap(
-            Experiment::from_checkpoint_bytes(data).map_err(controller_error)?,
+            Run::from_checkpoint_bytes(data).map_err(controller_error)?,
         ))
     }
 
@@ -141,8 +145,8 @@ impl PyExperiment {
             }
             let n = left.min(chunk);
             let mut guard = self.lock()?;
-            let exp: &mut Experiment = &mut guard;
-            let ran = py.detach(|| exp.run(n));
+            let run: &mut Run = &mut guard;
+            let ran = py.detach(|| run.runner_mut().run(n));
             drop(guard);
             done += ran;
             left -= n;
@@ -160,11 +164,11 @@ impl PyExperiment {
     fn run_traced<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.stopped.store(false, Ordering::Relaxed);
         let mut guard = self.lock()?;
-        let exp: &mut Experiment = &mut guard;
+        let exp = robot_mut(&mut guard, "run_traced")?;
         let stop = &self.stop;
         let tr =
             py.detach(|| crate::trace::run_traced(exp, &|| stop.swap(false, Ordering::Relaxed)));
-        let stopped = !guard.finished();
+        let stopped = !guard.runner().finished();
         drop(guard);
         self.stopped.store(stopped, Ordering::Relaxed);
         let d = PyDict::new(py);
@@ -192,49 +196,50 @@ impl PyExperiment {
 
     #[getter]
     fn finished(&self) -> PyResult<bool> {
-        Ok(self.lock()?.finished())
+        Ok(self.lock()?.runner().finished())
     }
 
     /// Name of the current phase (`None` once the schedule has finished).
     #[getter]
     fn phase(&self) -> PyResult<Option<&'static str>> {
-        Ok(self.lock()?.phase().map(|p| p.name()))
+        Ok(self.lock()?.runner().phase_name())
     }
 
     #[getter]
     fn phase_t(&self) -> PyResult<u64> {
-        Ok(self.lock()?.phase_t())
+        Ok(self.lock()?.runner().phase_t())
     }
 
     #[getter]
     fn iterations(&self) -> PyResult<u64> {
-        Ok(self.lock()?.iterations())
+        Ok(self.lock()?.runner().iterations())
     }
 
     #[getter]
     fn total_iterations(&self) -> PyResult<u64> {
-        Ok(self.lock()?.total_iterations())
+        Ok(self.lock()?.runner().total_iterations())
     }
 
     #[getter]
     fn seed(&self) -> PyResult<u64> {
-        Ok(self.lock()?.seed())
+        Ok(self.lock()?.runner().seed())
     }
 
     fn config_json(&self) -> PyResult<String> {
-        Ok(self.lock()?.config().to_json())
+        Ok(self.lock()?.runner().config().to_json())
     }
 
     /// The world's layout as JSON (arena, start, goal, lair, obstacles).
     fn layout_json(&self) -> PyResult<String> {
-        let exp = self.lock()?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "layout")?;
         serde_json::to_string(&exp.config().world.layout)
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 
     /// Strided curves as columns of a tidy long table: phase, t, metric, cumulative, window, ...
     fn curves<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = self.lock()?.curves().clone();
+        let c = self.lock()?.runner().curves().clone();
         let d = PyDict::new(py);
         d.set_item("phase", c.phase.into_pyarray(py))?;
         d.set_item("t", c.t.into_pyarray(py))?;
@@ -250,16 +255,17 @@ impl PyExperiment {
 
     /// Per-phase final values, event counts and pooled P_basic / P_coord, as JSON.
     fn summary_json(&self) -> PyResult<String> {
-        Ok(self.lock()?.summary().to_json())
+        Ok(self.lock()?.runner().summary_json())
     }
 
     /// The recorded trajectory (phase C) as columns.
     fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let exp = self.lock()?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "trajectory")?;
         let tr = exp.trajectory().clone();
         let d = PyDict::new(py);
-        crate::inspect::acted_columns(&d, &exp, exp.acted_rules())?;
-        drop(exp);
+        crate::inspect::acted_columns(&d, exp, exp.acted_rules())?;
+        drop(guard);
         d.set_item("iteration", tr.iteration.into_pyarray(py))?;
         d.set_item("robot_x", tr.robot_x.into_pyarray(py))?;
         d.set_item("robot_y", tr.robot_y.into_pyarray(py))?;
@@ -276,10 +282,32 @@ impl PyExperiment {
     /// The population of one slot's classifier system (`"l1"`, `"l2"`, `"l3"`, `"c1"`,
     /// `"c2"`) as columns; no rows when the slot's learner is not a classifier system.
     fn rules<'py>(&self, py: Python<'py>, lcs: &str) -> PyResult<Bound<'py, PyDict>> {
+        let guard = self.lock()?;
+        if let Run::Trials(t) = &*guard {
+            return match (lcs, t.learner()) {
+                ("learner", TrialLearner::Lcs(lcs_core::Lcs::Strength(cs))) => {
+                    crate::results::rules_dict(py, cs.store())
+                }
+                ("learner", TrialLearner::Lcs(lcs_core::Lcs::Xcs(x))) => {
+                    crate::results::xcs_rules_dict(py, &x.rules())
+                }
+                ("learner", _) => crate::results::rules_dict(
+                    py,
+                    &lcs_core::ClassifierStore::new(
+                        t.config().environment.lcs.condition_len,
+                        t.config().environment.lcs.action_len,
+                        0,
+                    ),
+                ),
+                _ => Err(config_error(format!(
+                    "lcs '{lcs}': a run on a benchmark environment has one learner, 'learner'"
+                ))),
+            };
+        }
         let id = LcsId::from_name(lcs).ok_or_else(|| {
             config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
         })?;
-        let exp = self.lock()?;
+        let exp = robot(&guard, "rules")?;
         match exp.controller().lcs(id) {
             Some(lcs_core::Lcs::Strength(cs)) => crate::results::rules_dict(py, cs.store()),
             Some(lcs_core::Lcs::Xcs(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
@@ -294,8 +322,21 @@ impl PyExperiment {
     /// What acts in a slot: `"strength"` or `"xcs"` (its classifier system), `"table"`,
     /// `"oracle"` or `"random"`.
     fn learner_kind(&self, lcs: &str) -> PyResult<&'static str> {
+        let guard = self.lock()?;
+        if let Run::Trials(t) = &*guard {
+            if lcs != "learner" {
+                return Err(config_error(format!(
+                    "lcs '{lcs}': a run on a benchmark environment has one learner, 'learner'"
+                )));
+            }
+            return Ok(match t.learner() {
+                TrialLearner::Lcs(lcs_core::Lcs::Strength(_)) => "strength",
+                TrialLearner::Lcs(lcs_core::Lcs::Xcs(_)) => "xcs",
+                other => other.name(),
+            });
+        }
         let id = slot_id(lcs)?;
-        let exp = self.lock()?;
+        let exp = robot(&guard, "learner_kind")?;
         Ok(match exp.controller().slot(id).learner() {
             dlcs::slots::SlotLearner::Lcs(lcs_core::Lcs::Strength(_)) => "strength",
             dlcs::slots::SlotLearner::Lcs(lcs_core::Lcs::Xcs(_)) => "xcs",
@@ -325,7 +366,8 @@ impl PyExperiment {
                     "phase '{phase}': expected A1, A2, A3, B1, B2, C or H"
                 ))
             })?;
-        let exp = self.lock()?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "visited")?;
         let len = exp.controller().task().message_len(id);
         crate::inspect::visited_dict(py, exp.ceiling_counts().counts(ph, id), len)
     }
@@ -349,7 +391,8 @@ impl PyExperiment {
                 "draws = 0: expected a positive number of auctions",
             ));
         }
-        let exp = self.lock()?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "probe")?;
         let len = exp.controller().task().message_len(id);
         if let Some(&m) = messages.iter().find(|&&m| len < 64 && m >> len != 0) {
             return Err(config_error(format!(
@@ -369,7 +412,8 @@ impl PyExperiment {
         let id = LcsId::from_name(lcs).ok_or_else(|| {
             config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
         })?;
-        let exp = self.lock()?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "steady_state")?;
         let Some(tr) = exp
             .controller()
             .slot(id)
@@ -395,8 +439,10 @@ impl PyExperiment {
     /// Per phase and slot that ran: visits, distinct messages, the slot's own score and the
     /// ceiling of its message (the best fixed map's score on the visited states), as JSON rows.
     fn ceilings_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.lock()?.ceilings())
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        let guard = self.lock()?;
+        // A benchmark run has no slots of the robot's, so no ceiling rows.
+        let rows = guard.robot().map(Experiment::ceilings).unwrap_or_default();
+        serde_json::to_string(&rows).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 
     /// GA calls of one LCS so far (all phases).
@@ -404,8 +450,29 @@ impl PyExperiment {
         let id = LcsId::from_name(lcs).ok_or_else(|| {
             config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
         })?;
-        Ok(self.lock()?.controller().counters()[id.index()].ga_calls)
+        let guard = self.lock()?;
+        Ok(robot(&guard, "ga_calls")?.controller().counters()[id.index()].ga_calls)
     }
+}
+
+/// The robot's experiment of `run`, or a ConfigError saying that `what` is the robot's only.
+fn robot<'a>(run: &'a Run, what: &str) -> PyResult<&'a Experiment> {
+    run.robot().ok_or_else(|| not_the_robot(run, what))
+}
+
+fn robot_mut<'a>(run: &'a mut Run, what: &str) -> PyResult<&'a mut Experiment> {
+    if run.robot().is_none() {
+        return Err(not_the_robot(run, what));
+    }
+    Ok(run.robot_mut().expect("checked above"))
+}
+
+fn not_the_robot(run: &Run, what: &str) -> PyErr {
+    config_error(format!(
+        "{what}: only the robot's runs have it; this run is on the {} environment \
+         (environment.kind)",
+        run.runner().config().environment.kind.name()
+    ))
 }
 
 /// The slot named `lcs`, or a ConfigError naming the field.
@@ -454,8 +521,10 @@ pub fn curve_labels<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         }
     }
     let metrics = PyDict::new(py);
-    for m in Metric::ALL {
-        metrics.set_item(m.code(), m.name())?;
+    for code in 0..=u8::MAX {
+        if let Some(name) = metric_label(code) {
+            metrics.set_item(code, name)?;
+        }
     }
     let d = PyDict::new(py);
     d.set_item("phase", phases)?;
