@@ -5,12 +5,17 @@
 //! `random` variants drive the same worlds with random outputs, which isolates the world's
 //! (sim2d) and the controller's own share from the learners'.
 //!
+//! The `trials` group runs a benchmark environment through the runner seam (`TrialRun`, XCS on
+//! Maze4 after 2,000 trial pairs) beside lcs-core's own trial loop on the same learner, as
+//! explore / exploit trial pairs per second: the seam's cost is the difference.
+//!
 //! `cargo bench --bench dlcs_iteration -- --quick`
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dlcs::{Experiment, ExperimentConfig, Phase};
+use dlcs::{Experiment, ExperimentConfig, Phase, TrialRun};
+use lcs_core::tasks::{Maze, MazeName, Trials, benchmarks, explore_exploit_pair};
 
 const BATCH: u64 = 1_000;
 
@@ -69,5 +74,39 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+fn trials(c: &mut Criterion) {
+    const PAIRS: u64 = 100;
+    let mut group = c.benchmark_group("trials");
+    group.throughput(Throughput::Elements(PAIRS));
+    let json = r#"{"environment": {"kind": "maze", "maze": "maze4", "trials": 1000000000,
+        "lcs": {"population": 1600}}}"#;
+    let mut run = TrialRun::new(ExperimentConfig::from_json_str(json).unwrap(), 1000).unwrap();
+    let config = run.config().clone();
+    run.run(2_000);
+    group.bench_function("maze4_run", |b| b.iter(|| black_box(run.run(PAIRS))));
+    // The same learner and maze with the same seeds as the run's, so both loops make the same
+    // trials.
+    use lcs_core::rng::derive_seed;
+    let mut xcs = lcs_core::Lcs::new(config.environment.lcs.clone(), derive_seed(1000, 0)).unwrap();
+    let maze_seed = derive_seed(1000, dlcs::controller::WORLD_STREAM);
+    let mut maze = Maze::named(MazeName::Maze4, maze_seed);
+    let t = Trials {
+        explore_trials: 1,
+        step_limit: benchmarks::MAZE_STEP_LIMIT,
+        freeze_exploit: false,
+    };
+    for _ in 0..2_000 {
+        explore_exploit_pair(&mut xcs, &mut maze, &t);
+    }
+    group.bench_function("maze4_lcs_core", |b| {
+        b.iter(|| {
+            for _ in 0..PAIRS {
+                black_box(explore_exploit_pair(&mut xcs, &mut maze, &t));
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, trials);
 criterion_main!(benches);
