@@ -465,6 +465,15 @@ impl ExperimentConfig {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
         merge(&mut merged, value);
+        // `environment` is replaced wholesale when its kind changes (`merge`), so a partial
+        // `environment.lcs` would meet lcs-core's defaults instead of the environment's XCS:
+        // merge it over those explicitly.
+        if let Some(lcs) = merged.pointer_mut("/environment/lcs") {
+            let mut base = serde_json::to_value(crate::trials::EnvironmentConfig::default().lcs)
+                .expect("the default learner serialises");
+            merge(&mut base, lcs.take());
+            *lcs = base;
+        }
         // The path names the field of a wrong type or an unknown key (`lcs.l1.population`).
         let mut config: ExperimentConfig =
             serde_path_to_error::deserialize(merged).map_err(|e| Error::Parse {

@@ -19,7 +19,7 @@
 //! [`EnvironmentKind`].
 
 use lcs_core::rng::{Rng, derive_seed, seeded};
-use lcs_core::tasks::benchmarks::{table_maze, xcs_maze};
+use lcs_core::tasks::benchmarks::{self, table_maze, xcs_maze};
 use lcs_core::tasks::{
     Environment, ExploitTrial, Maze, MazeName, Multiplexer, Outcome, Trials, explore_exploit_pair,
 };
@@ -79,8 +79,10 @@ pub struct EnvironmentConfig {
     /// What learns: `lcs` (the classifier system below), `table` or `random`.
     pub learner: LearnerKind,
     /// The classifier system (`learner = "lcs"`); its message and action widths are the
-    /// environment's (set when the config is read). Default: XCS as the field runs the mazes
-    /// (N 800, P# 0.33, γ 0.71, no action-set subsumption; DECISIONS X4).
+    /// environment's, and `population = 0` (the default) stands for the environment's standard
+    /// N (Woods1/2 800, Maze4-6 1,600, Woods14 2,000; the 6/11/20/37-multiplexer 400 / 800 /
+    /// 2,000 / 5,000), both set when the config is read. Default: XCS as the field runs the
+    /// mazes (P# 0.33, γ 0.71, no action-set subsumption; DECISIONS X4, T4).
     pub lcs: LcsConfig,
     /// The table learner (`learner = "table"`); default one-step Q-learning, γ 0.71, random
     /// actions on explore trials, greedy on exploit trials.
@@ -96,7 +98,10 @@ impl Default for EnvironmentConfig {
             trials: lcs_core::tasks::benchmarks::MAZE_EXPLORE_TRIALS,
             step_limit: lcs_core::tasks::benchmarks::MAZE_STEP_LIMIT,
             learner: LearnerKind::Lcs,
-            lcs: xcs_maze(MazeName::Woods1),
+            lcs: LcsConfig {
+                population: 0,
+                ..xcs_maze(MazeName::Woods1)
+            },
             table: table_maze(),
         }
     }
@@ -130,11 +135,27 @@ impl EnvironmentConfig {
             .map(|b| (b.message_len(), b.action_len()))
     }
 
-    /// Set the classifier system's widths to the environment's.
+    /// Set the classifier system's widths to the environment's, and a population of 0 to the
+    /// environment's standard N.
     pub fn fit(&mut self) {
         if let Some((len, alen)) = self.shape() {
             self.lcs.condition_len = len;
             self.lcs.action_len = alen;
+            if self.lcs.population == 0 {
+                self.lcs.population = self.standard_population();
+            }
+        }
+    }
+
+    /// N of the field's benchmark setting of this environment (`lcs_core::tasks::benchmarks`).
+    pub fn standard_population(&self) -> usize {
+        match self.kind {
+            EnvironmentKind::Maze => benchmarks::maze_population(self.maze),
+            EnvironmentKind::Multiplexer => {
+                let bits = self.address_bits as usize + (1usize << self.address_bits.min(5));
+                benchmarks::multiplexer_setting(bits).0
+            }
+            EnvironmentKind::Robot => 0,
         }
     }
 
@@ -142,7 +163,10 @@ impl EnvironmentConfig {
         if self.is_robot() {
             return Ok(());
         }
-        let (len, alen) = self.build(0)?.shape();
+        self.build(0)?;
+        // The widths and N as they will run (a config built in Rust may not be fitted yet).
+        let mut fitted = self.clone();
+        fitted.fit();
         if self.trials == 0 {
             return Err(Error::config(
                 "environment.trials",
@@ -157,20 +181,10 @@ impl EnvironmentConfig {
         }
         match self.learner {
             LearnerKind::Lcs => {
-                self.lcs
+                fitted
+                    .lcs
                     .validate()
                     .map_err(|e| Error::config("environment.lcs", e.to_string()))?;
-                for (field, got, want) in [
-                    ("condition_len", self.lcs.condition_len, len),
-                    ("action_len", self.lcs.action_len, alen),
-                ] {
-                    if got != want {
-                        return Err(Error::config(
-                            format!("environment.lcs.{field}"),
-                            format!("{got}: expected {want} (the environment's width)"),
-                        ));
-                    }
-                }
             }
             LearnerKind::Table => self
                 .table
@@ -415,7 +429,8 @@ impl TrialRun {
     /// Validate the config and build the environment and the learner (seeds: the learner
     /// `derive_seed(seed, 0)`, as the robot's L1; the table `TABLE_STREAM`, random
     /// `RANDOM_STREAM`; the environment `WORLD_STREAM`).
-    pub fn new(config: ExperimentConfig, seed: u64) -> Result<TrialRun, Error> {
+    pub fn new(mut config: ExperimentConfig, seed: u64) -> Result<TrialRun, Error> {
+        config.environment.fit();
         config.validate()?;
         let ec = &config.environment;
         let env = ec.build(seed)?;

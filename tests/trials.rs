@@ -154,4 +154,19 @@ fn bad_environment_configs_are_named_errors() {
         r#"{"environment": {"kind": "maze", "maze": "woods2", "lcs": {"condition_len": 3}}}"#,
     );
     assert_eq!(c.environment.lcs.condition_len, 24);
+    // A partial `lcs` is merged over the environment's XCS, not over lcs-core's defaults.
+    assert!(matches!(
+        c.environment.lcs.algorithm,
+        lcs_core::config::Algorithm::Xcs(_)
+    ));
+    assert_eq!(c.environment.lcs.p_general, 0.33);
+    // Population 0 (the default) is the environment's standard N; a given one is kept.
+    assert_eq!(c.environment.lcs.population, 800);
+    let c = config(r#"{"environment": {"kind": "maze", "maze": "maze4"}}"#);
+    assert_eq!(c.environment.lcs.population, 1_600);
+    let c = config(r#"{"environment": {"kind": "multiplexer", "address_bits": 3}}"#);
+    assert_eq!(c.environment.lcs.population, 800);
+    let c =
+        config(r#"{"environment": {"kind": "maze", "maze": "maze4", "lcs": {"population": 99}}}"#);
+    assert_eq!(c.environment.lcs.population, 99);
 }

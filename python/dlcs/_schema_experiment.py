@@ -42,7 +42,7 @@ class EnvironmentConfig(Record):
     """`environment` in the experiment config. With `kind = "robot"` (the default) the rest of this section is unused; otherwise the robot's sections are."""
     address_bits: int = 2
     kind: EnvironmentKind = 'robot'
-    lcs: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=3, algorithm=AlgorithmXcs(do_action_set_subsumption=False), condition_len=16, p_general=0.33, population=800))
+    lcs: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=3, algorithm=AlgorithmXcs(do_action_set_subsumption=False), condition_len=16, p_general=0.33, population=0))
     learner: LearnerKind = 'lcs'
     maze: MazeName = 'woods1'
     step_limit: int = 50

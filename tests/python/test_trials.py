@@ -102,3 +102,16 @@ def test_dlcs_run_on_a_multiplexer(tmp_path: Path, capsys: pytest.CaptureFixture
     assert perf.filter(pl.col("measure") == "correct actions")["runs"][0] == 2
     # The saved final state is a benchmark run that loads.
     assert dlcs.Experiment.load(out / "final" / "seed-1000.dlcs").environment == "multiplexer"
+
+
+def test_a_sweep_compares_learners_on_a_maze(tmp_path: Path) -> None:
+    configs = {}
+    for learner in ("table", "random"):
+        cfg = maze_config("maze4", trials=300, learner=learner)
+        configs[learner] = cfg
+    summary = dlcs.sweep(configs, seeds=[1, 2], out=tmp_path / "sw", jobs=1, progress=False)
+    steps = summary.filter(pl.col("metric") == "steps").group_by("config").agg(pl.col("window").mean())
+    by = dict(zip(steps["config"], steps["window"]))
+    # Q-learning nears Maze4's optimum (3.5 steps) within 300 trial pairs; random walks take ~30.
+    assert by["table"] < 8.0 < 20.0 < by["random"], by
+    assert (tmp_path / "sw" / "summary.parquet").exists()
