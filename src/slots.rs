@@ -188,8 +188,8 @@ pub struct Slot {
     /// Explore / exploit draws (`explore_rate` < 1).
     explorer: Rng,
     explore_rate: f64,
-    /// `SlotConfig::test_p_random`; not in checkpoints (their layout is fixed this session):
-    /// set again from the run's config when one is loaded.
+    /// `SlotConfig::test_p_random`; not in checkpoints, so that a format-2 file (the robot's
+    /// state before this option) still decodes: set again from the run's config on load.
     #[serde(skip)]
     test_p_random: f64,
     /// Output mask (all 1s over the slot's action bits).
