@@ -17,7 +17,7 @@ def runs() -> dict[int, dlcs.Experiment]:
     # The strength preset (the default is XCS, whose accurate coordinators hold complete maps,
     # not default hierarchies), whole schedule: 30,000 iterations, ~0.2 s a run.
     out = {}
-    for seed in (1000, 1022):
+    for seed in (1000, 1010, 1017):
         exp = dlcs.Experiment(dlcs.ExperimentConfig.preset("strength"), seed=seed)
         exp.run(progress=False)
         out[seed] = exp
@@ -70,10 +70,10 @@ def test_every_lcs_of_a_strength_based_run_is_listed(runs: dict[int, dlcs.Experi
 
 
 def test_coordinators_default_exception_pairs_are_marked(runs: dict[int, dlcs.Experiment]) -> None:
-    # Seed 1022's C1 (#1:0 and 11:1) and seed 1000's C2 (#0:0 and 10:1) learned a default
+    # Seed 1010's C1 (default #0:0) and seed 1017's C2 (default #0:0) learned a default
     # hierarchy: a general rule and a more specific one with the other action, each winning
     # somewhere (DECISIONS V1 lists the seeds that have one).
-    for seed, lcs in ((1022, "c1"), (1000, "c2")):
+    for seed, lcs in ((1010, "c1"), (1017, "c2")):
         found = runs[seed].inspect_rules(lcs)
         assert found.pairs.height >= 1, (seed, lcs)
         by_index = {r["index"]: r for r in found.rules.iter_rows(named=True)}
