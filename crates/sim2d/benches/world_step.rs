@@ -1,6 +1,7 @@
 //! One full world step on the default layout: sense (messages, oracle, correct sets, gains),
 //! execute and update_objects. The policy follows the oracle four steps in five and wanders on
 //! the fifth, so the robot chases, delivers, escapes and meets obstacles like a learning robot.
+//! Then phase A2's avoid-trial set-ups.
 
 use std::hint::black_box;
 
@@ -44,6 +45,25 @@ fn world_step(c: &mut Criterion) {
     )
     .unwrap();
     g.bench_function("sense_near_obstacle", |b| b.iter(|| black_box(w.sense())));
+    // Phase A2's one-step avoid trials (rejection sampling), alone and with the sensing that
+    // follows each.
+    let mut w = World::new(WorldConfig::default(), 1).unwrap();
+    for blocked in [true, false] {
+        let name = if blocked {
+            "avoid_trial_blocked"
+        } else {
+            "avoid_trial_unblocked"
+        };
+        g.bench_function(name, |b| b.iter(|| black_box(w.setup_avoid_trial(blocked))));
+    }
+    let mut t = 0u64;
+    g.bench_function("avoid_trial_and_sense", |b| {
+        b.iter(|| {
+            t += 1;
+            w.setup_avoid_trial(t % 2 == 0).unwrap();
+            black_box(w.sense())
+        })
+    });
     g.finish();
 }
 
