@@ -60,7 +60,7 @@ fn world_step(c: &mut Criterion) {
     g.bench_function("avoid_trial_and_sense", |b| {
         b.iter(|| {
             t += 1;
-            w.setup_avoid_trial(t % 2 == 0).unwrap();
+            w.setup_avoid_trial(t.is_multiple_of(2)).unwrap();
             black_box(w.sense())
         })
     });

@@ -31,6 +31,14 @@ const SEGMENT_MARGIN: Real = 1e-6;
 /// Grid spacing of the scan that proves the object has somewhere to (re)spawn.
 const SPOT_SCAN_STEP: Real = 0.25;
 
+/// Cell side of [`ClearanceGrid`]: 0.25 keeps its bounds within 0.18 of the clearance, so few
+/// sampled points fall in a cell whose bounds straddle a threshold.
+const GRID_CELL: Real = 0.25;
+
+/// Slack of [`ClearanceGrid`]'s bounds: far above the rounding of a parry distance and of a
+/// point's cell (about 1e-14), so a bound never crosses the clearance it bounds.
+const GRID_MARGIN: Real = 1e-9;
+
 #[derive(Clone)]
 pub(crate) struct Scene {
     /// Walls + obstacles (if enabled): what the robot collides with; clearance and range rays.
@@ -43,8 +51,24 @@ pub(crate) struct Scene {
     object_cspace: Compound,
     object_ball: Ball,
     lair: Rect,
+    arena: [Real; 2],
+    /// Bounds of the robot's clearance per cell, filled in as sampled points visit the cells
+    /// (only the avoid-trial set-up asks); a rebuilt scene (obstacles toggled) starts empty.
+    clearance_grid: ClearanceGrid,
     /// A free object position found by the grid scan: the deterministic last resort of respawns.
     pub fallback_spot: Option<Vector>,
+}
+
+/// The robot's clearance at the centre q of each square cell of side [`GRID_CELL`] over the
+/// arena, each queried on the first visit of its cell (NaN until then; no allocation before the
+/// first visit). Clearance (the distance to a set) is 1-Lipschitz, so for every p in the cell
+/// |clearance(p) - clearance(q)| <= |p - q| <= half the cell's diagonal: two bounds that let a
+/// sampler reject most points without a parry query, with the outcome of the query.
+#[derive(Clone, Debug, Default)]
+struct ClearanceGrid {
+    nx: usize,
+    ny: usize,
+    centre: Vec<Real>,
 }
 
 /// A static item before it becomes parry shapes.
@@ -240,6 +264,8 @@ impl Scene {
             object_cspace,
             object_ball: Ball::new(object_radius),
             lair: layout.lair,
+            arena: layout.arena,
+            clearance_grid: ClearanceGrid::default(),
             fallback_spot: None,
         };
         scene.fallback_spot = scene.find_object_spot(layout, 1.0);
@@ -256,6 +282,19 @@ impl Scene {
         }
     }
 
+    /// Gather the leaves of the robot's configuration space near `p` that sweeps of length
+    /// <= `sweep` can hit (the sweeps of [`Scene::cspace_sweep_hits`]).
+    pub fn robot_cspace_near(&self, p: Vector, sweep: Real) -> Near {
+        Near::gather(&self.robot_cspace, p, sweep)
+    }
+
+    /// [`RobotNear::sweep_hits`] on a list of [`Scene::robot_cspace_near`].
+    #[inline]
+    pub fn cspace_sweep_hits(&self, near: &Near, p: Vector, u: Vector, max: Real) -> bool {
+        near.cast(&self.robot_cspace, &Ray::new(p, u), max)
+            .is_some()
+    }
+
     /// A lower bound of [`Scene::clearance`]: the distance from `p` to the nearest bounding box
     /// of a wall or obstacle (each shape lies inside its box), without a BVH query.
     #[inline]
@@ -265,6 +304,38 @@ impl Scene {
             .iter()
             .map(|b| b.distance_to_local_point(p, true))
             .fold(Real::INFINITY, Real::min)
+    }
+
+    /// Bounds (lo, hi) with lo <= [`Scene::clearance`]`(p)` <= hi, from the clearance grid
+    /// (its cell's centre queried on the cell's first visit); `None` outside the arena.
+    #[inline]
+    pub fn clearance_bounds(&mut self, p: Vector) -> Option<(Real, Real)> {
+        let (fx, fy) = (p.x / GRID_CELL, p.y / GRID_CELL);
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return None;
+        }
+        let (i, j) = (fx as usize, fy as usize);
+        let g = &mut self.clearance_grid;
+        if g.centre.is_empty() {
+            let [w, h] = self.arena;
+            (g.nx, g.ny) = (
+                (w / GRID_CELL).ceil() as usize,
+                (h / GRID_CELL).ceil() as usize,
+            );
+            g.centre = vec![Real::NAN; g.nx * g.ny];
+        }
+        if i >= g.nx || j >= g.ny {
+            return None;
+        }
+        let k = j * g.nx + i;
+        if g.centre[k].is_nan() {
+            let q = Vector::new((i as Real + 0.5) * GRID_CELL, (j as Real + 0.5) * GRID_CELL);
+            g.centre[k] = self
+                .robot_statics
+                .distance_to_point(&Pose::IDENTITY, q, true);
+        }
+        let slack = std::f64::consts::FRAC_1_SQRT_2 * GRID_CELL + GRID_MARGIN;
+        Some((g.centre[k] - slack, g.centre[k] + slack))
     }
 
     /// Distance from the point `p` to the nearest wall or obstacle (0 inside one).
@@ -330,8 +401,22 @@ impl Scene {
     /// Is `p` a valid object position: disc clear of walls, obstacles and the lair, and at least
     /// `goal_clearance` from the goal?
     pub fn object_spot_ok(&self, layout: &Layout, p: Vector, goal_clearance: Real) -> bool {
-        self.object_clearance(p) > self.object_ball.radius
-            && (p - layout.goal_point()).length() >= goal_clearance
+        self.object_spot_clearance(layout, p, goal_clearance)
+            .is_some()
+    }
+
+    /// [`Scene::object_spot_ok`] that hands back the object clearance it measured, so that
+    /// placing the object there need not query it again (the same query on the same point).
+    #[inline]
+    pub fn object_spot_clearance(
+        &self,
+        layout: &Layout,
+        p: Vector,
+        goal_clearance: Real,
+    ) -> Option<Real> {
+        let c = self.object_clearance(p);
+        (c > self.object_ball.radius && (p - layout.goal_point()).length() >= goal_clearance)
+            .then_some(c)
     }
 
     /// First free object position of a grid scan, row by row from the south-west corner.

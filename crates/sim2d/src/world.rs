@@ -159,7 +159,7 @@ pub struct World {
     /// Lower bound of `scene.clearance(robot)`; exact whenever it is <= `robot_reach`.
     pub(crate) robot_clearance: Real,
     /// Lower bound of `scene.object_clearance(object)`; exact whenever <= `object_reach`.
-    object_clearance: Real,
+    pub(crate) object_clearance: Real,
     /// Clearance beyond which no robot test can hit anything: max(r + s, r + lookahead s, range).
     pub(crate) robot_reach: Real,
     object_reach: Real,
@@ -500,33 +500,41 @@ impl World {
     /// A random free object position (B2): disc clear of walls, obstacles and the lair, at
     /// least `respawn_goal_clearance` from G and `min_robot` from the robot; the robot-distance
     /// condition is dropped if rejection sampling fails, then the scan's spot is used.
-    fn sample_object_spot(&mut self, min_robot: Real) -> Vector {
+    /// Returns the spot and its object clearance.
+    fn sample_object_spot(&mut self, min_robot: Real) -> (Vector, Real) {
         let r = self.config.object_radius;
         let gc = self.config.respawn_goal_clearance;
         for min in [min_robot, 0.0] {
             for _ in 0..SPAWN_ATTEMPTS {
                 let p = self.uniform_point(r);
                 if (p - self.state.robot).length() >= min
-                    && self.scene.object_spot_ok(&self.config.layout, p, gc)
+                    && let Some(c) = self.scene.object_spot_clearance(&self.config.layout, p, gc)
                 {
-                    return p;
+                    return (p, c);
                 }
             }
         }
-        self.scene
+        let p = self
+            .scene
             .fallback_spot
-            .expect("layout validation guarantees a free object spot")
+            .expect("layout validation guarantees a free object spot");
+        (p, self.scene.object_clearance(p))
     }
 
     pub(crate) fn place_object(&mut self, p: Vector) {
+        self.place_object_at(p, self.scene.object_clearance(p));
+    }
+
+    /// Place the object at `p` whose object clearance `clearance` is already known.
+    pub(crate) fn place_object_at(&mut self, p: Vector, clearance: Real) {
         self.state.object = p;
-        self.object_clearance = self.scene.object_clearance(p);
+        self.object_clearance = clearance;
     }
 
     /// Respawn O as prey (B2) at a random free position >= respawn_min_distance from R.
     pub(crate) fn respawn_object(&mut self) {
-        let p = self.sample_object_spot(self.config.respawn_min_distance);
-        self.place_object(p);
+        let (p, c) = self.sample_object_spot(self.config.respawn_min_distance);
+        self.place_object_at(p, c);
         self.state.object_heading = std::f64::consts::TAU * self.rng.random::<Real>();
         self.state.carrying = false;
         self.end_danger();
