@@ -68,9 +68,25 @@ pub fn sector(r: Vector, q: Vector) -> u8 {
 /// the angle without the `atan2` of [`sector`]; `None` within 1e-9 rad of a sector boundary,
 /// where the rounding of the point's coordinates (about 1e-15 rad) could tip `sector` to the
 /// neighbour. Otherwise equal to `sector(r, r + d·(sin a, cos a))` for any d > 0 (tested).
+///
+/// Speed: for e = a / (π/4) + 1/2 >= 0 it takes k = floor(e) by an integer conversion and
+/// |e - round(e)| as e - k or 1 - (e - k), each difference exact (Sterbenz), so the same values
+/// as `floor` and `round` without their library calls (x86-64's baseline has no `roundsd`).
 #[inline]
 pub fn sector_of_bearing(a: Real) -> Option<u8> {
     let eighths = a / std::f64::consts::FRAC_PI_4 + 0.5;
+    if !(0.0..4.0e15).contains(&eighths) {
+        return sector_of_bearing_by_rounding(eighths);
+    }
+    let k = eighths as i64;
+    let frac = eighths - k as Real;
+    let off = if frac < 0.5 { frac } else { 1.0 - frac };
+    (off >= 1e-9).then_some((k % 8) as u8)
+}
+
+/// [`sector_of_bearing`] from e = a / (π/4) + 1/2 by `floor` and `round`, for any e.
+#[inline]
+fn sector_of_bearing_by_rounding(eighths: Real) -> Option<u8> {
     ((eighths - eighths.round()).abs() >= 1e-9)
         .then(|| (eighths.floor() as i64).rem_euclid(8) as u8)
 }
@@ -117,6 +133,44 @@ mod tests {
         }
         // Only the near-boundary draws come within 1e-9 rad: about 1e-3 of them.
         assert!((100..2_000).contains(&undecided), "{undecided}");
+    }
+
+    /// The integer path of `sector_of_bearing` agrees with `floor` and `round`, on uniform
+    /// bearings, on values next to every half and whole eighth, and on negative bearings.
+    #[test]
+    fn sector_of_bearing_agrees_with_rounding() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let e = |a: Real| a / std::f64::consts::FRAC_PI_4 + 0.5;
+        let check = |a: Real| {
+            assert_eq!(
+                sector_of_bearing(a),
+                sector_of_bearing_by_rounding(e(a)),
+                "a = {a}"
+            )
+        };
+        for _ in 0..1_000_000 {
+            check(std::f64::consts::TAU * rng.random::<Real>());
+        }
+        for k in 0..=32 {
+            let a0 = (k as Real * 0.5 - 0.5) * std::f64::consts::FRAC_PI_4;
+            let mut a = a0;
+            for _ in 0..200 {
+                check(a);
+                a = a.next_up();
+            }
+            let mut a = a0;
+            for _ in 0..200 {
+                check(a);
+                a = a.next_down();
+            }
+            for off in [1e-9, -1e-9, 7.853e-10, -7.853e-10, 7.854e-10, -7.854e-10] {
+                check(a0 + off);
+            }
+        }
+        for a in [-1.0, -0.3, -1e-12, -7.0, Real::NAN, Real::INFINITY] {
+            check(a);
+        }
     }
 
     fn at_bearing(deg: Real, dist: Real) -> Vector {
