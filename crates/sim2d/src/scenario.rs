@@ -117,7 +117,7 @@ impl World {
                 if dirs.blocked(self, p, d) != blocked {
                     continue;
                 }
-                if let Some(oc) = self.scene.object_spot_clearance(&self.config.layout, t, gc) {
+                if let Some(oc) = self.trial_object_spot(t, gc) {
                     // The robot's clearance bound is exact whenever it is within the robot's
                     // reach (the world's invariant); a bound beyond it gives the same fast paths.
                     let c = match exact {
@@ -144,6 +144,20 @@ impl World {
                  (blocked trials need obstacles; are they enabled?)"
             ),
         })
+    }
+
+    /// [`Scene::object_spot_ok`] for a trial's target `t`, its object clearance bounded by the
+    /// scene's grid and queried only when the bounds do not decide; returns the clearance to
+    /// keep: exact, or a bound beyond the object's reach (the world's invariant: exact within
+    /// it), which gives the same fast paths.
+    fn trial_object_spot(&mut self, t: Vector, gc: Real) -> Option<Real> {
+        let ro = self.config.object_radius;
+        let c = match self.scene.object_clearance_bounds(t) {
+            Some((_, hi)) if hi <= ro => return None,
+            Some((lo, _)) if lo > self.object_reach => lo,
+            _ => Some(self.scene.object_clearance(t)).filter(|&c| c > ro)?,
+        };
+        ((t - self.goal).length() >= gc).then_some(c)
     }
 
     /// The directions d (bit d) that are blocked (B2) for a robot at `p` whose clearance is
@@ -193,10 +207,14 @@ impl TrialDirections {
                     .near
                     .get_or_insert_with(|| w.scene.robot_cspace_near(p, reach));
                 let u = DIRECTIONS[d as usize];
-                let infeasible =
-                    c <= r + step + FAST_EPS && w.scene.cspace_sweep_hits(near, p, u, step);
-                infeasible
-                    || (c <= r + look + FAST_EPS && w.scene.cspace_sweep_hits(near, p, u, look))
+                let hits = c <= r + look + FAST_EPS;
+                if hits && look >= step && w.scene.sweeps_nest() {
+                    // Within step implies within look: blocked iff the look-ahead sweep hits.
+                    w.scene.cspace_sweep_hits(near, p, u, look)
+                } else {
+                    (c <= r + step + FAST_EPS && w.scene.cspace_sweep_hits(near, p, u, step))
+                        || (hits && w.scene.cspace_sweep_hits(near, p, u, look))
+                }
             };
             self.known |= 1 << d;
             self.bits |= u8::from(b) << d;
@@ -396,11 +414,14 @@ mod tests {
                 assert_eq!(a.is_ok(), b.is_ok(), "trial {i}");
                 assert_eq!(fast.rng, reference.rng, "draws of trial {i}");
                 assert_eq!(fast.state, reference.state, "trial {i}");
-                assert_eq!(
-                    fast.object_clearance.to_bits(),
-                    reference.object_clearance.to_bits()
-                );
-                // The robot's clearance is exact within reach, a bound beyond it.
+                // Each clearance is exact within reach, a bound beyond it.
+                let c = reference.object_clearance;
+                if c <= fast.object_reach {
+                    assert_eq!(fast.object_clearance.to_bits(), c.to_bits(), "trial {i}");
+                } else {
+                    assert!(fast.object_clearance > fast.object_reach);
+                    assert!(fast.object_clearance <= c);
+                }
                 let c = reference.robot_clearance;
                 if c <= fast.robot_reach {
                     assert_eq!(fast.robot_clearance.to_bits(), c.to_bits(), "trial {i}");

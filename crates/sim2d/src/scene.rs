@@ -32,11 +32,13 @@ const SEGMENT_MARGIN: Real = 1e-6;
 const SPOT_SCAN_STEP: Real = 0.25;
 
 /// Cell side of [`ClearanceGrid`]: 0.25 keeps its bounds within 0.18 of the clearance, so few
-/// sampled points fall in a cell whose bounds straddle a threshold.
+/// sampled points fall in a cell whose bounds straddle a threshold. A power of two, so that
+/// `x * (1 / GRID_CELL)` is exactly `x / GRID_CELL`.
 const GRID_CELL: Real = 0.25;
 
-/// Slack of [`ClearanceGrid`]'s bounds: far above the rounding of a parry distance and of a
-/// point's cell (about 1e-14), so a bound never crosses the clearance it bounds.
+/// Slack of [`ClearanceGrid`]'s bounds beyond the rounding of the stored `f32` (which the
+/// bounds add as `f32::EPSILON` times the clearance): far above the rounding of a parry distance
+/// and of a point's cell (about 1e-14), so a bound never crosses the clearance it bounds.
 const GRID_MARGIN: Real = 1e-9;
 
 #[derive(Clone)]
@@ -52,23 +54,61 @@ pub(crate) struct Scene {
     object_ball: Ball,
     lair: Rect,
     arena: [Real; 2],
-    /// Bounds of the robot's clearance per cell, filled in as sampled points visit the cells
-    /// (only the avoid-trial set-up asks); a rebuilt scene (obstacles toggled) starts empty.
-    clearance_grid: ClearanceGrid,
+    /// Bounds of the robot's and the object's clearance per cell, filled in as sampled points
+    /// visit the cells (only the avoid-trial set-up asks); a rebuilt scene (obstacles toggled)
+    /// starts empty.
+    robot_grid: ClearanceGrid,
+    object_grid: ClearanceGrid,
+    /// The robot's configuration space has only cuboids and balls (no polygon obstacle), whose
+    /// parry ray casts nest: a hit within m is a hit within every m' >= m (see
+    /// [`Scene::sweeps_nest`]).
+    sweeps_nest: bool,
     /// A free object position found by the grid scan: the deterministic last resort of respawns.
     pub fallback_spot: Option<Vector>,
 }
 
-/// The robot's clearance at the centre q of each square cell of side [`GRID_CELL`] over the
+/// The clearance (robot's or object's) at the centre q of each square cell of side [`GRID_CELL`] over the
 /// arena, each queried on the first visit of its cell (NaN until then; no allocation before the
-/// first visit). Clearance (the distance to a set) is 1-Lipschitz, so for every p in the cell
+/// first visit; 100 KB for a 40 x 40 arena). Clearance (the distance to a set) is 1-Lipschitz, so for every p in the cell
 /// |clearance(p) - clearance(q)| <= |p - q| <= half the cell's diagonal: two bounds that let a
 /// sampler reject most points without a parry query, with the outcome of the query.
 #[derive(Clone, Debug, Default)]
 struct ClearanceGrid {
     nx: usize,
     ny: usize,
-    centre: Vec<Real>,
+    /// As `f32`: half the memory, so more of the grid stays in cache.
+    centre: Vec<f32>,
+}
+
+impl ClearanceGrid {
+    /// Bounds (lo, hi) of the distance from `p` to `statics`, whose grid this is (its cell's
+    /// centre queried on the cell's first visit); `None` outside the arena `[w, h]`.
+    #[inline]
+    fn bounds(&mut self, statics: &Compound, [w, h]: [Real; 2], p: Vector) -> Option<(Real, Real)> {
+        let (fx, fy) = (p.x * (1.0 / GRID_CELL), p.y * (1.0 / GRID_CELL));
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return None;
+        }
+        let (i, j) = (fx as usize, fy as usize);
+        if self.centre.is_empty() {
+            self.nx = (w / GRID_CELL).ceil() as usize;
+            self.ny = (h / GRID_CELL).ceil() as usize;
+            self.centre = vec![f32::NAN; self.nx * self.ny];
+        }
+        if i >= self.nx || j >= self.ny {
+            return None;
+        }
+        let c = &mut self.centre[j * self.nx + i];
+        if c.is_nan() {
+            let q = Vector::new((i as Real + 0.5) * GRID_CELL, (j as Real + 0.5) * GRID_CELL);
+            *c = statics.distance_to_point(&Pose::IDENTITY, q, true) as f32;
+        }
+        let c = Real::from(*c);
+        let slack = std::f64::consts::FRAC_1_SQRT_2 * GRID_CELL
+            + GRID_MARGIN
+            + Real::from(f32::EPSILON) * c;
+        Some((c - slack, c + slack))
+    }
 }
 
 /// A static item before it becomes parry shapes.
@@ -265,7 +305,13 @@ impl Scene {
             object_ball: Ball::new(object_radius),
             lair: layout.lair,
             arena: layout.arena,
-            clearance_grid: ClearanceGrid::default(),
+            robot_grid: ClearanceGrid::default(),
+            object_grid: ClearanceGrid::default(),
+            sweeps_nest: !obstacles
+                || !layout
+                    .obstacles
+                    .iter()
+                    .any(|o| matches!(o, Obstacle::Polygon(_))),
             fallback_spot: None,
         };
         scene.fallback_spot = scene.find_object_spot(layout, 1.0);
@@ -288,6 +334,17 @@ impl Scene {
         Near::gather(&self.robot_cspace, p, sweep)
     }
 
+    /// Does a robot sweep that hits within `m` hit within every `m' >= m` from the same point
+    /// along the same direction? True when the configuration space is cuboids and balls: parry
+    /// casts a ray on a cuboid by slab clipping of [0, max] (a larger max only widens it) and on
+    /// a ball finds the time of impact regardless of max, then keeps it if <= max; a [`Near`]
+    /// list casts on every leaf whose box meets the segment's, and the longer segment's box
+    /// holds the shorter's. (A round polygon's cast is iterative; no such claim is made.)
+    #[inline]
+    pub fn sweeps_nest(&self) -> bool {
+        self.sweeps_nest
+    }
+
     /// [`RobotNear::sweep_hits`] on a list of [`Scene::robot_cspace_near`].
     #[inline]
     pub fn cspace_sweep_hits(&self, near: &Near, p: Vector, u: Vector, max: Real) -> bool {
@@ -306,36 +363,17 @@ impl Scene {
             .fold(Real::INFINITY, Real::min)
     }
 
-    /// Bounds (lo, hi) with lo <= [`Scene::clearance`]`(p)` <= hi, from the clearance grid
-    /// (its cell's centre queried on the cell's first visit); `None` outside the arena.
+    /// Bounds (lo, hi) with lo <= [`Scene::clearance`]`(p)` <= hi, from the robot's clearance
+    /// grid; `None` outside the arena.
     #[inline]
     pub fn clearance_bounds(&mut self, p: Vector) -> Option<(Real, Real)> {
-        let (fx, fy) = (p.x / GRID_CELL, p.y / GRID_CELL);
-        if !(fx >= 0.0 && fy >= 0.0) {
-            return None;
-        }
-        let (i, j) = (fx as usize, fy as usize);
-        let g = &mut self.clearance_grid;
-        if g.centre.is_empty() {
-            let [w, h] = self.arena;
-            (g.nx, g.ny) = (
-                (w / GRID_CELL).ceil() as usize,
-                (h / GRID_CELL).ceil() as usize,
-            );
-            g.centre = vec![Real::NAN; g.nx * g.ny];
-        }
-        if i >= g.nx || j >= g.ny {
-            return None;
-        }
-        let k = j * g.nx + i;
-        if g.centre[k].is_nan() {
-            let q = Vector::new((i as Real + 0.5) * GRID_CELL, (j as Real + 0.5) * GRID_CELL);
-            g.centre[k] = self
-                .robot_statics
-                .distance_to_point(&Pose::IDENTITY, q, true);
-        }
-        let slack = std::f64::consts::FRAC_1_SQRT_2 * GRID_CELL + GRID_MARGIN;
-        Some((g.centre[k] - slack, g.centre[k] + slack))
+        self.robot_grid.bounds(&self.robot_statics, self.arena, p)
+    }
+
+    /// Bounds of [`Scene::object_clearance`]`(p)`, from the object's clearance grid.
+    #[inline]
+    pub fn object_clearance_bounds(&mut self, p: Vector) -> Option<(Real, Real)> {
+        self.object_grid.bounds(&self.object_statics, self.arena, p)
     }
 
     /// Distance from the point `p` to the nearest wall or obstacle (0 inside one).
@@ -400,6 +438,7 @@ impl Scene {
 
     /// Is `p` a valid object position: disc clear of walls, obstacles and the lair, and at least
     /// `goal_clearance` from the goal?
+    #[inline]
     pub fn object_spot_ok(&self, layout: &Layout, p: Vector, goal_clearance: Real) -> bool {
         self.object_spot_clearance(layout, p, goal_clearance)
             .is_some()

@@ -162,7 +162,7 @@ pub struct World {
     pub(crate) object_clearance: Real,
     /// Clearance beyond which no robot test can hit anything: max(r + s, r + lookahead s, range).
     pub(crate) robot_reach: Real,
-    object_reach: Real,
+    pub(crate) object_reach: Real,
     pub(crate) goal: Vector,
     pub(crate) lair_centre: Vector,
 }
