@@ -74,6 +74,16 @@ impl Experiment {
     /// Validate the config and set up phase 1 (fresh world, learning switches).
     pub fn new(config: ExperimentConfig, seed: u64) -> Result<Experiment, Error> {
         config.validate()?;
+        if !config.environment.is_robot() {
+            return Err(Error::config(
+                "environment.kind",
+                format!(
+                    "{}: an Experiment runs the robot; run this environment as a \
+                     dlcs::Run (or dlcs::TrialRun)",
+                    config.environment.kind.name()
+                ),
+            ));
+        }
         let controller = Controller::new(&config, seed)?;
         let world = World::new(config.world.clone(), derive_seed(seed, WORLD_STREAM))
             .map_err(world_setup_error)?;
@@ -153,6 +163,17 @@ impl Experiment {
             }
         }
         done
+    }
+
+    /// Set what a checkpoint does not hold from the run's config (`learners.<slot>.
+    /// test_p_random`).
+    pub(crate) fn restore_unsaved(&mut self) {
+        let learners = self.config.learners;
+        for id in LcsId::ALL {
+            self.controller
+                .slot_mut(id)
+                .set_test_p_random(learners.get(id).test_p_random);
+        }
     }
 
     /// Run the rest of the schedule.
