@@ -6,9 +6,9 @@
 //! touches the shape dilated by r (their Minkowski sum, the body's configuration space). So each
 //! body also has a configuration-space `Compound` whose leaves have analytic parry ray casts: a
 //! rectangle dilated by r is two cuboids (grown by r in x, in y) plus four corner balls, a disc
-//! grows by r, a convex polygon becomes a parry round polygon. One ray cast then answers what a
-//! GJK shape cast answers, several times faster; `sweep_reference` keeps the shape cast, and a
-//! test checks that both agree.
+//! grows by r, a convex polygon becomes itself (a fan of triangles) plus a capsule of radius r
+//! on each edge. One ray cast then answers what a GJK shape cast answers, several times faster;
+//! `sweep_reference` keeps the shape cast, and a test checks that both agree.
 
 use crate::geometry::parry::bounding_volume::Aabb;
 use crate::geometry::parry::math::Pose;
@@ -156,14 +156,22 @@ fn dilated(items: &[Item], rad: Real, out: &mut Vec<(Pose, SharedShape)>) {
                 Pose::translation(centre[0], centre[1]),
                 SharedShape::ball(radius + rad),
             )),
+            // P + B_r = P ∪ (each edge + B_r): a point within r of P is in P or within r of
+            // its nearest point, which lies on an edge. An edge + B_r is a parry capsule, P a
+            // fan of triangles; both have analytic 2-D ray casts. (Not parry's round polygon:
+            // its GJK ray cast can miss, e.g. a head-on hit at 0.21, see the tests.)
             Item::Obstacle(o @ Obstacle::Polygon(_)) => {
                 let (pose, shape) = o.shape();
-                let poly = shape
+                let pts = shape
                     .as_convex_polygon()
-                    .expect("a polygon obstacle is a parry convex polygon");
-                let round = SharedShape::round_convex_polyline(poly.points().to_vec(), rad)
-                    .expect("a validated convex polygon");
-                out.push((pose, round));
+                    .expect("a polygon obstacle is a parry convex polygon")
+                    .points();
+                for (i, &a) in pts.iter().enumerate() {
+                    out.push((pose, SharedShape::capsule(a, pts[(i + 1) % pts.len()], rad)));
+                }
+                for w in pts[1..].windows(2) {
+                    out.push((pose, SharedShape::triangle(pts[0], w[0], w[1])));
+                }
             }
         }
     }
@@ -339,7 +347,8 @@ impl Scene {
     /// casts a ray on a cuboid by slab clipping of [0, max] (a larger max only widens it) and on
     /// a ball finds the time of impact regardless of max, then keeps it if <= max; a [`Near`]
     /// list casts on every leaf whose box meets the segment's, and the longer segment's box
-    /// holds the shorter's. (A round polygon's cast is iterative; no such claim is made.)
+    /// holds the shorter's. (Not claimed for a polygon's capsules and triangles: a polygon
+    /// layout keeps the general path.)
     #[inline]
     pub fn sweeps_nest(&self) -> bool {
         self.sweeps_nest
@@ -580,6 +589,104 @@ mod tests {
             hits > 1000,
             "the sample must hit often enough to mean something: {hits}"
         );
+    }
+
+    /// The triangle and move of a proptest failure (properties.proptest-regressions): the disc
+    /// 0.56 from the triangle's west edge, moving SE almost head-on into it, touches it after
+    /// 0.214. Parry's round-polygon ray cast (GJK) reported no hit, and the robot walked in.
+    #[test]
+    fn polygon_cspace_catches_a_head_on_sweep() {
+        let layout = Layout {
+            arena: [30.0, 30.0],
+            start: [5.0, 5.0],
+            goal: [27.0, 27.0],
+            lair: Rect::new([1.0, 26.0], [4.0, 29.0]),
+            obstacles: vec![Obstacle::Polygon(vec![
+                [20.6372386091493, 12.075815881487221],
+                [23.604327038828814, 12.075815881487221],
+                [22.120782823989057, 14.301132203746857],
+            ])],
+        };
+        let s = Scene::new(&layout, true, 0.35, 0.35);
+        let p = Vector::new(20.739518858652495, 13.238970759602338);
+        let u = DIRECTIONS[3];
+        assert!((s.clearance(p) - 0.5601).abs() < 1e-4);
+        let toi = s
+            .robot_cspace
+            .cast_ray(&Pose::IDENTITY, &Ray::new(p, u), 1.0, true)
+            .expect("the sweep SE hits the triangle");
+        let reference = Scene::sweep_reference(&s.robot_statics, &Ball::new(0.35), p, u, 1.0)
+            .expect("the shape cast hits too");
+        assert!((toi - reference).abs() < 1e-5, "{toi} vs {reference}");
+        assert!((s.clearance(p + toi * u) - 0.35).abs() < 1e-9);
+        assert!(s.robot_sweep_hits(p, u, 1.0));
+        assert!(s.robot_near(p, 1.5, 2.0).sweep_hits(p, u, 1.0));
+        assert!(!s.robot_sweep_hits(p, u, toi - 1e-6));
+        assert!(
+            s.object_sweep_hits(p, u, 1.0),
+            "the object's cspace is built the same way"
+        );
+    }
+
+    /// Polygon sweeps against the definition: the disc swept along [p, p + max u] touches the
+    /// polygon iff that segment comes within r of it (parry's segment-polygon distance), for
+    /// random triangles of the property test's kind and random sweeps near them.
+    #[test]
+    fn polygon_sweeps_hit_iff_the_segment_comes_within_the_radius() {
+        use crate::geometry::parry::query;
+        use crate::geometry::parry::shape::Segment;
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut rand = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (mut hits, mut n) = (0, 0);
+        for _ in 0..200 {
+            let (x0, y0, k) = (3.0 + 22.0 * rand(), 3.0 + 22.0 * rand(), 0.5 + 2.5 * rand());
+            let tri = Obstacle::Polygon(vec![[x0, y0], [x0 + 2.0 * k, y0], [x0 + k, y0 + 1.5 * k]]);
+            let layout = Layout {
+                arena: [30.0, 30.0],
+                start: [0.5, 0.5],
+                goal: [29.5, 29.5],
+                lair: Rect::new([0.1, 29.0], [0.2, 29.1]),
+                obstacles: vec![tri.clone()],
+            };
+            let s = Scene::new(&layout, true, 0.35, 0.35);
+            let (pose, shape) = tri.shape();
+            for _ in 0..500 {
+                let c = Vector::new(x0 + k, y0 + 0.5 * k);
+                let p = c + Vector::new(4.0 * k * (rand() - 0.5), 4.0 * k * (rand() - 0.5));
+                if s.clearance(p) <= 0.35 + 1e-6 {
+                    continue;
+                }
+                let a = std::f64::consts::TAU * rand();
+                let u = Vector::new(a.sin(), a.cos());
+                let max = 0.2 + 2.0 * rand();
+                let end = p + max * u;
+                // Clear of the walls at both ends is clear of them all along (a convex arena).
+                if !(0.36..=29.64).contains(&end.x) || !(0.36..=29.64).contains(&end.y) {
+                    continue;
+                }
+                let seg = Segment::new(p, end);
+                let d = query::distance(&Pose::IDENTITY, &seg, &pose, &*shape)
+                    .unwrap()
+                    .distance;
+                if (d - 0.35).abs() < 1e-6 {
+                    continue;
+                }
+                n += 1;
+                let expected = d < 0.35;
+                assert_eq!(
+                    s.robot_sweep_hits(p, u, max),
+                    expected,
+                    "sweep from {p:?} along {u:?} for {max}, distance {d}"
+                );
+                hits += usize::from(expected);
+            }
+        }
+        assert!(n > 50_000 && hits > 5_000, "{n} sweeps, {hits} hits");
     }
 
     #[test]
