@@ -232,14 +232,7 @@ impl RobotEnv {
 
     fn begin_episode(&mut self) {
         let plan = self.env.task.phase().plan(self.max_steps);
-        let wc = &self.world_config;
-        self.world
-            .set_obstacles_enabled(plan.obstacles && wc.obstacles_enabled);
-        let p_danger = if plan.random_danger { wc.p_danger } else { 0.0 };
-        self.world
-            .set_p_danger(p_danger)
-            .expect("p_danger was validated");
-        self.world.reset();
+        plan.prepare_world(&mut self.world, &self.world_config);
         self.t = 0;
         self.prepare();
     }

@@ -313,14 +313,7 @@ impl Experiment {
     /// Phase start (DESIGN B19): fresh world set up for the phase, learning switches, counts zero.
     fn begin_phase(&mut self) {
         let plan = *self.schedule.current().expect("a phase to begin");
-        let wc = &self.config.world;
-        self.world
-            .set_obstacles_enabled(plan.obstacles && wc.obstacles_enabled);
-        let p_danger = if plan.random_danger { wc.p_danger } else { 0.0 };
-        self.world
-            .set_p_danger(p_danger)
-            .expect("p_danger was validated");
-        self.world.reset();
+        plan.prepare_world(&mut self.world, &self.config.world);
         self.controller
             .set_phase(plan.learning, plan.phase == Phase::C);
         self.tracker.clear();

@@ -154,6 +154,24 @@ pub struct PhasePlan {
     pub random_danger: bool,
 }
 
+impl PhasePlan {
+    /// Put `world` into this phase's world (DESIGN B19): obstacles and random danger as the
+    /// plan says, within what `config` enables, then a fresh reset. `config` is the world's
+    /// validated config, so its `p_danger` is a probability.
+    pub fn prepare_world(&self, world: &mut sim2d::World, config: &sim2d::WorldConfig) {
+        world.set_obstacles_enabled(self.obstacles && config.obstacles_enabled);
+        let p_danger = if self.random_danger {
+            config.p_danger
+        } else {
+            0.0
+        };
+        world
+            .set_p_danger(p_danger)
+            .expect("p_danger was validated");
+        world.reset();
+    }
+}
+
 /// Staged shaping or the holistic ablation.
 #[derive(
     Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,

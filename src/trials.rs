@@ -128,22 +128,26 @@ impl EnvironmentConfig {
         }
     }
 
-    /// (message bits, action bits) of the environment (`None` for the robot).
-    pub fn shape(&self) -> Option<(usize, usize)> {
-        self.build(0)
-            .ok()
-            .map(|b| (b.message_len(), b.action_len()))
+    /// The classifier system as it runs: `lcs` with the environment's widths, and the
+    /// environment's standard N for a population of 0.
+    pub fn learner_config(&self) -> Result<LcsConfig, Error> {
+        let (condition_len, action_len) = self.build(0)?.shape();
+        let population = match self.lcs.population {
+            0 => self.standard_population(),
+            n => n,
+        };
+        Ok(LcsConfig {
+            condition_len,
+            action_len,
+            population,
+            ..self.lcs.clone()
+        })
     }
 
-    /// Set the classifier system's widths to the environment's, and a population of 0 to the
-    /// environment's standard N.
+    /// Set the classifier system to [`Self::learner_config`] (a robot config is left as is).
     pub fn fit(&mut self) {
-        if let Some((len, alen)) = self.shape() {
-            self.lcs.condition_len = len;
-            self.lcs.action_len = alen;
-            if self.lcs.population == 0 {
-                self.lcs.population = self.standard_population();
-            }
+        if let Ok(lcs) = self.learner_config() {
+            self.lcs = lcs;
         }
     }
 
@@ -163,10 +167,8 @@ impl EnvironmentConfig {
         if self.is_robot() {
             return Ok(());
         }
-        self.build(0)?;
         // The widths and N as they will run (a config built in Rust may not be fitted yet).
-        let mut fitted = self.clone();
-        fitted.fit();
+        let lcs = self.learner_config()?;
         if self.trials == 0 {
             return Err(Error::config(
                 "environment.trials",
@@ -181,9 +183,7 @@ impl EnvironmentConfig {
         }
         match self.learner {
             LearnerKind::Lcs => {
-                fitted
-                    .lcs
-                    .validate()
+                lcs.validate()
                     .map_err(|e| Error::config("environment.lcs", e.to_string()))?;
             }
             LearnerKind::Table => self

@@ -15,6 +15,8 @@ pub mod layout;
 pub mod scenario;
 mod scene;
 pub mod sensing;
+#[cfg(test)]
+mod test_support;
 pub mod trajectory;
 pub mod world;
 

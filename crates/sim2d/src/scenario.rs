@@ -133,17 +133,7 @@ impl World {
                 }
             }
         }
-        Err(Error::Unsatisfiable {
-            what: if blocked {
-                "a blocked avoid trial"
-            } else {
-                "an unblocked avoid trial"
-            },
-            message: format!(
-                "no robot/target pair found in {TRIAL_ROBOT_ATTEMPTS} robot positions \
-                 (blocked trials need obstacles; are they enabled?)"
-            ),
-        })
+        Err(no_avoid_trial(blocked))
     }
 
     /// [`Scene::object_spot_ok`] for a trial's target `t`, its object clearance bounded by the
@@ -251,11 +241,26 @@ fn sector_meets_arena(p: Vector, d: u8, xs: [Real; 2], ys: [Real; 2]) -> bool {
     p.x + hi.x > xs[0] && p.x + lo.x < xs[1] && p.y + hi.y > ys[0] && p.y + lo.y < ys[1]
 }
 
+/// Why an avoid trial could not be set up.
+fn no_avoid_trial(blocked: bool) -> Error {
+    Error::Unsatisfiable {
+        what: if blocked {
+            "a blocked avoid trial"
+        } else {
+            "an unblocked avoid trial"
+        },
+        message: format!(
+            "no robot/target pair found in {TRIAL_ROBOT_ATTEMPTS} robot positions \
+             (blocked trials need obstacles; are they enabled?)"
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::WorldConfig;
-    use crate::layout::{Layout, Obstacle};
+    use crate::layout::Layout;
 
     impl World {
         /// The set-up as it was before its speed-ups (every test run, in its first order), kept
@@ -309,17 +314,7 @@ mod tests {
                     }
                 }
             }
-            Err(Error::Unsatisfiable {
-                what: if blocked {
-                    "a blocked avoid trial"
-                } else {
-                    "an unblocked avoid trial"
-                },
-                message: format!(
-                    "no robot/target pair found in {TRIAL_ROBOT_ATTEMPTS} robot positions \
-                 (blocked trials need obstacles; are they enabled?)"
-                ),
-            })
+            Err(no_avoid_trial(blocked))
         }
 
         /// The directions d (bit d) that are blocked (B2) for a robot at `p` with clearance `c`:
@@ -381,16 +376,7 @@ mod tests {
     /// and without obstacles, blocked and unblocked in a random order.
     #[test]
     fn fast_setup_matches_the_reference() {
-        let mut layout = Layout::default();
-        layout.obstacles.push(Obstacle::Disc {
-            centre: [25.0, 36.0],
-            radius: 1.5,
-        });
-        layout.obstacles.push(Obstacle::Polygon(vec![
-            [14.0, 33.0],
-            [19.0, 32.0],
-            [17.0, 37.0],
-        ]));
+        let layout = crate::test_support::mixed_layout();
         let mut blocked_trials = 0;
         for (layout, obstacles, n) in [
             (Layout::default(), true, 30_000),

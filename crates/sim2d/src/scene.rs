@@ -522,24 +522,9 @@ mod tests {
     /// obstacle kind and the walls.
     #[test]
     fn cspace_rays_agree_with_shape_casts() {
-        let mut layout = Layout::default();
-        layout.obstacles.push(Obstacle::Disc {
-            centre: [25.0, 36.0],
-            radius: 1.5,
-        });
-        layout.obstacles.push(Obstacle::Polygon(vec![
-            [14.0, 33.0],
-            [19.0, 32.0],
-            [17.0, 37.0],
-        ]));
+        let layout = crate::test_support::mixed_layout();
         let s = Scene::new(&layout, true, 0.35, 0.35);
-        let mut x = 0x9E37_79B9_7F4A_7C15u64;
-        let mut rand = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut rand = crate::test_support::uniform(0x9E37_79B9_7F4A_7C15);
         let (mut hits, mut n) = (0, 0);
         while n < 20_000 {
             let p = Vector::new(40.0 * rand(), 40.0 * rand());
@@ -635,13 +620,7 @@ mod tests {
     fn polygon_sweeps_hit_iff_the_segment_comes_within_the_radius() {
         use crate::geometry::parry::query;
         use crate::geometry::parry::shape::Segment;
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut rand = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut rand = crate::test_support::uniform(0x2545_F491_4F6C_DD1D);
         let (mut hits, mut n) = (0, 0);
         for _ in 0..200 {
             let (x0, y0, k) = (3.0 + 22.0 * rand(), 3.0 + 22.0 * rand(), 0.5 + 2.5 * rand());
