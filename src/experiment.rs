@@ -282,6 +282,34 @@ impl Experiment {
         self.controller.set_test_kind(id, test);
     }
 
+    /// A copy of this run with the XCS of each slot in `slots` compacted over the messages
+    /// `phase` met (docs/DECISIONS.md G5, [`crate::compaction`]), in its start of phase C too,
+    /// so that a frozen test ([`Experiment::test_phase`]) runs the compacted rules. A slot
+    /// that is not XCS, or a phase that recorded none of its messages, is an error naming the
+    /// field.
+    pub fn compacted(
+        &self,
+        slots: &[LcsId],
+        phase: Phase,
+    ) -> Result<(Experiment, Vec<crate::compaction::SlotCompaction>), Error> {
+        use crate::compaction::{compact, phase_visits, slot_xcs};
+        let mut out = self.clone();
+        let mut found = Vec::with_capacity(slots.len());
+        for &id in slots {
+            let x = slot_xcs(self, id)?;
+            let visits = phase_visits(self, id, phase)?;
+            let (small, c) = compact(x, id, phase, &visits);
+            if let Some(start) = out.test_start.as_deref_mut() {
+                // The start of phase C has its own RNG state: compact its own population.
+                let (start_small, _) = compact(slot_xcs(start, id)?, id, phase, &visits);
+                start.controller.slot_mut(id).set_xcs(start_small);
+            }
+            out.controller.slot_mut(id).set_xcs(small);
+            found.push(c);
+        }
+        Ok((out, found))
+    }
+
     /// A frozen test phase C of this run, set up and not yet run: from the run as it stood when
     /// its phase C began (or, before that, as it stands now), in `layout` (`None`: the run's
     /// own), for `iterations` (`None`: phase C's length). Run it with `run_to_end` (or

@@ -16,6 +16,7 @@
 pub mod acted;
 pub mod ceilings;
 pub mod checkpoint;
+pub mod compaction;
 pub mod config;
 pub mod controller;
 pub mod diagnose;

@@ -247,6 +247,13 @@ impl Slot {
         }
     }
 
+    /// Replace the slot's XCS (a compacted population, `Experiment::compacted`); the caller
+    /// has checked that the learner is one.
+    pub(crate) fn set_xcs(&mut self, x: lcs_core::Xcs) {
+        debug_assert!(matches!(self.learner, SlotLearner::Lcs(Lcs::Xcs(_))));
+        self.learner = SlotLearner::Lcs(Lcs::Xcs(x));
+    }
+
     /// The slot's strength-based classifier system, if that is its learner.
     pub fn strength_system(&self) -> Option<&ClassifierSystem> {
         self.lcs().and_then(Lcs::as_strength)

@@ -224,6 +224,10 @@ def build_parser() -> argparse.ArgumentParser:
     rules.add_argument("--phase", default="C", choices=["A1", "A2", "A3", "B1", "B2", "C", "H"],
                        help="the phase whose visited messages group the rules (default C)")
     rules.add_argument("--top", type=_int_in(1, None), default=20, help="messages printed per slot (default 20)")
+    rules.add_argument("--compact", action="store_true",
+                       help="list each XCS slot's rules compacted over the messages the phase met: those that "
+                       "answer every one as the whole population does (docs/DECISIONS.md G5); prints the rules "
+                       "before and after and the agreement; writes rules-<slot>-compact*")
     rules.add_argument("--out", type=Path, help="output folder (default RUN_DIR/rules)")
     rules.set_defaults(func=cmd_rules)
 

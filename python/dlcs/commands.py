@@ -261,7 +261,7 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
 
 
 def cmd_rules(args: argparse.Namespace) -> int:
-    from .rules import NotAClassifierSystem, final_state_path, listing, load_run, slots_of
+    from .rules import NotAClassifierSystem, NotCompactable, final_state_path, listing, load_run, slots_of
 
     source = final_state_path(args.run_dir, args.seed)
     exp = load_run(source)
@@ -271,8 +271,8 @@ def cmd_rules(args: argparse.Namespace) -> int:
     found = []
     for lcs in slots:
         try:
-            found.append(listing(exp, lcs, args.phase))
-        except NotAClassifierSystem as e:
+            found.append(listing(exp, lcs, args.phase, compact=args.compact))
+        except (NotAClassifierSystem, NotCompactable) as e:
             print(f"\n{e}")
     if not found:
         return 2

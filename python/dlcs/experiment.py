@@ -404,11 +404,25 @@ class Experiment:
 
         return write_replay(self, path, start=start, frames=frames, title=title)
 
-    def inspect_rules(self, lcs: str, phase: str = "C") -> Any:
-        """The rule inspector's listing of slot ``lcs`` (:class:`dlcs.rules.RuleListing`)."""
+    def inspect_rules(self, lcs: str, phase: str = "C", *, compact: bool = False) -> Any:
+        """The rule inspector's listing of slot ``lcs`` (:class:`dlcs.rules.RuleListing`);
+        ``compact=True``: of its XCS population compacted over the messages ``phase`` met
+        (docs/DECISIONS.md G5), with the counts before and after and the agreement."""
         from .rules import listing
 
-        return listing(self, lcs, phase)
+        return listing(self, lcs, phase, compact=compact)
+
+    def compacted(self, slots: str | list[str], phase: str = "C") -> tuple[Experiment, list[dict[str, Any]]]:
+        """A copy of this run with the XCS of ``slots`` compacted over the messages ``phase``
+        met (docs/DECISIONS.md G5): the rules that answer every one of those messages as the
+        whole population does (greedy, ties to the lowest action), in the copy's start of
+        phase C too (so :meth:`evaluate` tests the compacted rules). Per slot a dict: ``slot,
+        phase, before, after`` (macro-classifiers), ``messages, visits, agreement`` (1.0 by
+        construction), ``greedy_agreement, repairs, origin`` (each kept rule's row before).
+        A slot that is not XCS raises :class:`dlcs.ConfigError` naming its field."""
+        names = [slots] if isinstance(slots, str) else list(slots)
+        core, found = self._exp.compacted(names, phase)
+        return Experiment._wrap(core), found
 
     def ceilings(self) -> pl.DataFrame:
         """What each slot achieved beside what its message allowed (see the module docs)."""

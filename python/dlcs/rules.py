@@ -4,6 +4,7 @@
     >>> print(listing.format())                    # per message: the rules that match it
     >>> listing.by_message                         # the same as a DataFrame
     >>> listing.pairs                              # default / exception pairs
+    >>> dlcs.rules("out", "l1", compact=True)      # an XCS slot's compacted rules (DECISIONS G5)
 
 The messages are those the slot visited in the test phase C (the information-ceiling counts:
 L2 in blocked states, L3 in danger, the others always), most visited first. For each, every
@@ -21,6 +22,12 @@ frozen auction's most frequent winner on at least one visited message, and g on 
 visited message that e does not match. (The subset and the different action alone hold for
 thousands of pairs of a random population; the use makes it the default hierarchy of Holland,
 Holyoak, Nisbett & Thagard 1986: g answers generally, e overrides it where g would be wrong.)
+
+``compact=True`` lists an XCS slot's population compacted over the messages the phase met
+(docs/DECISIONS.md G5): the rules that answer every one of them as the whole population does
+(greedy, ties to the lowest action), keeping their p, ε, F and num; ``compaction`` holds the
+rules before and after and the agreement (1.0 by construction); ``index`` is each kept rule's row
+in the whole population, as in the listing without ``compact``.
 """
 
 from __future__ import annotations
@@ -48,6 +55,10 @@ class NotAClassifierSystem(ValueError):
     """The slot's learner is a table, the oracle or the random controller."""
 
 
+class NotCompactable(ValueError):
+    """``compact=True`` on a slot that is not XCS (or whose phase recorded no messages)."""
+
+
 @dataclass
 class RuleListing:
     """One slot's population (see the module docs)."""
@@ -58,6 +69,9 @@ class RuleListing:
     rules: pl.DataFrame  # one row per classifier, with its role in default / exception pairs
     by_message: pl.DataFrame  # one row per (visited message, matching classifier)
     pairs: pl.DataFrame  # one row per default / exception pair
+    # compact=True: slot, phase, before, after, messages, visits, agreement, greedy_agreement,
+    # repairs, origin (Experiment.compacted)
+    compaction: dict[str, Any] | None = None
 
     @property
     def value_column(self) -> str:
@@ -76,6 +90,11 @@ class RuleListing:
         total = int(msgs["visits"].sum()) if msgs.height else 0
         lines = [f"{self.lcs}: {kind}, {r.height} classifiers; {msgs.height} messages visited in phase "
                  f"{self.phase} ({total} visits); {self.pairs.height} default/exception pairs"]
+        if self.compaction is not None:
+            c = self.compaction
+            lines.append(f"compacted (docs/DECISIONS.md G5): {c['before']} -> {c['after']} rules, answering the "
+                         f"{c['messages']} messages met in phase {c['phase']} as the whole population did: "
+                         f"agreement {c['agreement']:.4f}; # = the rule's row before compaction")
         if self.algorithm == "strength":
             head = f"{'#':>5} {'rule':<20} {'strength':>9} {'bid':>8} {'EB':>8} {'share':>6} {'wins':>7} " \
                    f"{'spec':>4} {'correct':>7}  role"
@@ -198,10 +217,12 @@ class RuleListing:
         out = Path(out)
         if self.lcs == TRIAL_SLOT:
             return [write_parquet(self.rules, out / f"rules-{self.lcs}-population.parquet")]
-        return [write_parquet(self.by_message, out / f"rules-{self.lcs}.parquet"),
-                write_parquet(self.rules, out / f"rules-{self.lcs}-population.parquet"),
-                write_parquet(self.pairs, out / f"rules-{self.lcs}-pairs.parquet"),
-                self.plot(out / f"rules-{self.lcs}.png", vrange=vrange)]
+        # The compacted listing beside the whole one, not over it.
+        name = f"{self.lcs}-compact" if self.compaction is not None else self.lcs
+        return [write_parquet(self.by_message, out / f"rules-{name}.parquet"),
+                write_parquet(self.rules, out / f"rules-{name}-population.parquet"),
+                write_parquet(self.pairs, out / f"rules-{name}-pairs.parquet"),
+                self.plot(out / f"rules-{name}.png", vrange=vrange)]
 
 
 def _format_row(x: dict[str, Any], algorithm: str) -> str:
@@ -272,9 +293,11 @@ def _trial_listing(exp: Experiment, lcs: str) -> RuleListing:
                        pairs=pl.DataFrame(schema=schema))
 
 
-def listing(exp: Experiment, lcs: str, phase: str = "C") -> RuleListing:
+def listing(exp: Experiment, lcs: str, phase: str = "C", *, compact: bool = False) -> RuleListing:
     """The :class:`RuleListing` of slot ``lcs`` of a (finished) run (``learner`` for a run on a
-    benchmark environment)."""
+    benchmark environment); ``compact=True``: of its compacted XCS population (module docs)."""
+    if compact:
+        return _compacted_listing(exp, lcs, phase)
     if exp.environment != "robot":
         return _trial_listing(exp, lcs)
     if lcs == TRIAL_SLOT:
@@ -332,13 +355,53 @@ def listing(exp: Experiment, lcs: str, phase: str = "C") -> RuleListing:
         first = ["message_bits", "visits", "index", "rule", "action", "share", "correct", "role"]
         by_message = by_message.select(first + [c for c in by_message.columns if c not in first])
     pairs = _pairs(pop, by_message)
-    roles = _roles(pairs, pop.height)
+    roles = _roles(pairs, pop["index"].to_list())
     pop = pop.with_columns(pl.Series("role", roles, dtype=pl.String))
     if by_message.height:
         by_message = by_message.drop("role").join(pop.select("index", "role"), on="index", how="left",
                                                   maintain_order="left")
         by_message = by_message.select(first + [c for c in by_message.columns if c not in first])
     return RuleListing(lcs=lcs, algorithm=kind, phase=phase, rules=pop, by_message=by_message, pairs=pairs)
+
+
+def _compacted_listing(exp: Experiment, lcs: str, phase: str) -> RuleListing:
+    """The listing of slot ``lcs`` after compaction: the whole listing machinery on a copy of the
+    run whose slot holds the kept rules, with the rows renamed to the whole population's
+    (``index``) and the compaction's figures."""
+    if exp.environment != "robot":
+        raise NotCompactable(f"compact: a run on a benchmark environment ({exp.environment}) records no "
+                             "visited messages to compact over; list it without --compact")
+    if lcs not in SLOTS:
+        raise _core.ConfigError(f"lcs '{lcs}': expected one of {', '.join(SLOTS)}")
+    kind = exp._exp.learner_kind(lcs)
+    if kind not in ("strength", "xcs"):
+        raise NotAClassifierSystem(
+            f"slot {lcs} is not a classifier system: its learner is the {kind} "
+            f"(learners.{lcs}.kind = \"{kind}\"), which has no rules to compact")
+    try:
+        small, found = exp.compacted(lcs, phase)
+    except _core.ConfigError as e:
+        raise NotCompactable(str(e)) from None
+    out = listing(small, lcs, phase)
+    origin = found[0]["origin"]
+    # Rows named as in the whole population, so that a compacted rule is found in the full listing.
+    rename = pl.col("index").replace_strict(list(range(len(origin))), origin, return_dtype=pl.Int64)
+    rules = out.rules.with_columns(rename)
+    by_message = out.by_message.with_columns(rename) if out.by_message.height else out.by_message
+    pairs = out.pairs
+    if pairs.height:
+        pairs = pairs.with_columns(
+            *(pl.col(c).replace_strict(list(range(len(origin))), origin, return_dtype=pl.Int64)
+              for c in ("default", "exception")))
+    # The roles name rules by index: spelled again with the renamed pairs.
+    roles = pl.Series("role", _roles(pairs, rules["index"].to_list()), dtype=pl.String)
+    rules = rules.with_columns(roles)
+    if by_message.height:
+        role_of = dict(zip(rules["index"].to_list(), roles.to_list()))
+        by_message = by_message.with_columns(
+            pl.col("index").replace_strict(role_of, return_dtype=pl.String).alias("role"))
+    return RuleListing(lcs=lcs, algorithm=out.algorithm, phase=phase, rules=rules, by_message=by_message,
+                       pairs=pairs, compaction=found[0])
 
 
 def _top_winners(by_message: pl.DataFrame) -> dict[str, int]:
@@ -376,7 +439,8 @@ def _pairs(pop: pl.DataFrame, by_message: pl.DataFrame) -> pl.DataFrame:
     return pl.DataFrame(rows, schema=schema, orient="row") if rows else pl.DataFrame(schema=schema)
 
 
-def _roles(pairs: pl.DataFrame, n: int) -> list[str]:
+def _roles(pairs: pl.DataFrame, indices: list[int]) -> list[str]:
+    """Each rule's role in the pairs (``indices``: the rules' ``index`` in row order)."""
     defaults: dict[int, list[int]] = {}
     exceptions: dict[int, list[int]] = {}
     for g, e in zip(pairs["default"].to_list(), pairs["exception"].to_list()):
@@ -387,7 +451,7 @@ def _roles(pairs: pl.DataFrame, n: int) -> list[str]:
         return ",".join(map(str, ks[:4])) + (",…" if len(ks) > 4 else "")
 
     out = []
-    for i in range(n):
+    for i in indices:
         parts = []
         if i in exceptions:
             parts.append(f"default for {names(exceptions[i])}")
@@ -433,8 +497,11 @@ def load_run(source: str | Path | Experiment, seed: int | None = None) -> Experi
     return Experiment.load(final_state_path(source, seed))
 
 
-def rules(source: str | Path | Experiment, lcs: str, *, seed: int | None = None, phase: str = "C") -> RuleListing:
+def rules(source: str | Path | Experiment, lcs: str, *, seed: int | None = None, phase: str = "C",
+          compact: bool = False) -> RuleListing:
     """The rule listing of slot ``lcs`` of a run (a `dlcs run` folder, a ``.dlcs`` checkpoint or
     an :class:`~dlcs.Experiment`). A slot that is not a classifier system raises
-    :class:`NotAClassifierSystem`."""
-    return listing(load_run(source, seed), lcs, phase)
+    :class:`NotAClassifierSystem`; ``compact=True`` lists its XCS population compacted over
+    the messages ``phase`` met (module docs), and on a slot that is not XCS raises
+    :class:`NotCompactable`."""
+    return listing(load_run(source, seed), lcs, phase, compact=compact)

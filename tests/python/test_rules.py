@@ -9,7 +9,7 @@ import pytest
 
 import dlcs
 from dlcs.cli import main
-from dlcs.rules import SLOTS, NotAClassifierSystem, default_exception_pairs, listing
+from dlcs.rules import SLOTS, NotAClassifierSystem, NotCompactable, default_exception_pairs, listing
 
 
 @pytest.fixture(scope="module")
@@ -136,3 +136,83 @@ def test_cli_rules_reads_the_final_state_dlcs_run_saves(tmp_path: Path, capsys: 
     assert same.by_message.equals(table)
     assert main(["rules", str(tmp_path / "nothing")]) == 2
     assert "no such run folder" in capsys.readouterr().err
+
+
+def _ga_l1_run(seed: int) -> dlcs.Experiment:
+    # The default preset with the GA on in L1 (its rules generalise), short phases.
+    cfg = dlcs.ExperimentConfig.from_dict({
+        "schedule": {"phase_length": 600},
+        "lcs": {"l1": {"algorithm": {"kind": "xcs", "do_ga": True, "mu_action": 0.0}}},
+    })
+    exp = dlcs.Experiment(cfg, seed=seed)
+    exp.run(progress=False)
+    return exp
+
+
+def test_compacted_listing_answers_every_message_as_the_whole_population() -> None:
+    exp = _ga_l1_run(1000)
+    whole = exp.inspect_rules("l1")
+    small = exp.inspect_rules("l1", compact=True)
+    c = small.compaction
+    assert c is not None and whole.compaction is None
+    assert c["agreement"] == 1.0
+    assert c["before"] == whole.rules.height and c["after"] == small.rules.height
+    assert 1 <= 4 * c["after"] <= c["before"]
+    # The kept rules are rows of the whole population (same index, same rule and parameters).
+    cols = ["index", "rule", "prediction", "error", "fitness", "numerosity"]
+    assert small.rules.select(cols).join(whole.rules.select(cols), on=cols, how="anti").height == 0
+    # On every visited message both frozen auctions give all their share to the same action.
+    def best(listing: "dlcs.rules.RuleListing") -> dict[str, set[str]]:
+        bm = listing.by_message.filter(pl.col("message_bits").is_not_null() & (pl.col("share") > 0))
+        out: dict[str, set[str]] = {}
+        for m, a in zip(bm["message_bits"].to_list(), bm["action"].to_list()):
+            out.setdefault(m, set()).add(a)
+        return out
+    whole_best, small_best = best(whole), best(small)
+    assert small_best.keys() == whole_best.keys()
+    for m, actions in small_best.items():
+        # The compacted set answers greedily with the lowest of tied actions (G5); the whole
+        # population's best actions include it.
+        assert len(actions) == 1 and actions <= whole_best[m], m
+    text = small.format()
+    assert f"compacted (docs/DECISIONS.md G5): {c['before']} -> {c['after']} rules" in text
+    assert "agreement 1.0000" in text
+    # Compact every XCS slot at once; the copy's frozen test runs the compacted rules.
+    copy, found = exp.compacted(list(SLOTS))
+    assert [f["slot"] for f in found] == list(SLOTS)
+    assert all(f["agreement"] == 1.0 and f["after"] <= f["before"] for f in found)
+    assert copy.rules("l1").height == c["after"] and exp.rules("l1").height == c["before"]
+
+
+def test_compact_refuses_strength_and_table_slots_by_name() -> None:
+    cfg = dlcs.ExperimentConfig.from_dict({"preset": "strength", "schedule": {"phase_length": 200},
+                                           "learners": {"l2": {"kind": "table"}}})
+    exp = dlcs.Experiment(cfg, seed=1)
+    exp.run(progress=False)
+    with pytest.raises(NotCompactable, match="lcs.l1.algorithm.*strength-based"):
+        exp.inspect_rules("l1", compact=True)
+    with pytest.raises(NotAClassifierSystem, match="slot l2 is not a classifier system.*table"):
+        dlcs.rules(exp, "l2", compact=True)
+    with pytest.raises(dlcs.ConfigError, match="lcs.l1.algorithm"):
+        exp.compacted("l1")
+
+
+def test_cli_rules_compact(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["run", "--runs", "1", "--phase-length", "300", "--jobs", "1", "--quiet", "--no-baseline",
+                 "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["rules", str(out), "--lcs", "all", "--compact"]) == 0
+    text = capsys.readouterr().out
+    for lcs in SLOTS:
+        assert f"{lcs}: XCS" in text
+        assert (out / "rules" / f"rules-{lcs}-compact-population.parquet").stat().st_size > 0
+    assert text.count("compacted (docs/DECISIONS.md G5): ") == len(SLOTS)
+    assert text.count("agreement 1.0000") == len(SLOTS)
+    # A strength-based run: every slot refused by name, nothing listed.
+    strength = tmp_path / "strength"
+    assert main(["run", "--preset", "strength", "--runs", "1", "--phase-length", "100", "--jobs", "1", "--quiet",
+                 "--no-baseline", "--out", str(strength)]) == 0
+    capsys.readouterr()
+    assert main(["rules", str(strength), "--lcs", "l3", "--compact"]) == 2
+    assert "lcs.l3.algorithm' = strength: slot l3 is a strength-based" in capsys.readouterr().out

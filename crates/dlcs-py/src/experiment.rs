@@ -393,14 +393,7 @@ impl PyExperiment {
         phase: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let id = slot_id(lcs)?;
-        let ph = dlcs::Phase::ALL
-            .into_iter()
-            .find(|p| p.name() == phase)
-            .ok_or_else(|| {
-                config_error(format!(
-                    "phase '{phase}': expected A1, A2, A3, B1, B2, C or H"
-                ))
-            })?;
+        let ph = phase_named(phase)?;
         let guard = self.lock()?;
         let exp = robot(&guard, "visited")?;
         let len = exp.controller().task().message_len(id);
@@ -435,6 +428,46 @@ impl PyExperiment {
             )));
         }
         crate::inspect::probe_dict(py, exp.controller().lcs(id), &messages, draws, seed)
+    }
+
+    /// A copy of this run with the XCS of each slot in `slots` compacted over the messages
+    /// `phase` met (docs/DECISIONS.md G5; `dlcs::Experiment::compacted`), and per slot a dict:
+    /// `slot, phase, before, after` (macro-classifiers), `messages, visits`, `agreement` (the
+    /// visit-weighted share of those messages the kept rules answer as the whole population
+    /// did: 1.0 by construction), `greedy_agreement` (before the repair), `repairs` and
+    /// `origin` (the original row of each compacted row). A slot that is not XCS is a
+    /// ConfigError naming its field.
+    #[pyo3(signature = (slots, phase = "C"))]
+    fn compacted<'py>(
+        &self,
+        py: Python<'py>,
+        slots: Vec<String>,
+        phase: &str,
+    ) -> PyResult<(PyExperiment, Vec<Bound<'py, PyDict>>)> {
+        let ids = slots
+            .iter()
+            .map(|s| slot_id(s))
+            .collect::<PyResult<Vec<_>>>()?;
+        let ph = phase_named(phase)?;
+        let guard = self.lock()?;
+        let exp = robot(&guard, "compacted")?;
+        let (small, found) = exp.compacted(&ids, ph).map_err(controller_error)?;
+        let mut dicts = Vec::with_capacity(found.len());
+        for c in found {
+            let d = PyDict::new(py);
+            d.set_item("slot", c.slot.name())?;
+            d.set_item("phase", c.phase.name())?;
+            d.set_item("before", c.before)?;
+            d.set_item("after", c.after)?;
+            d.set_item("messages", c.compaction.messages)?;
+            d.set_item("visits", c.visits)?;
+            d.set_item("agreement", c.compaction.agreement)?;
+            d.set_item("greedy_agreement", c.compaction.greedy_agreement)?;
+            d.set_item("repairs", c.compaction.repairs)?;
+            d.set_item("origin", c.compaction.origin)?;
+            dicts.push(d);
+        }
+        Ok((PyExperiment::wrap(Run::Robot(small)), dicts))
     }
 
     /// The B14 steady-state detector of one LCS as of its last learning cycle (None unless its
@@ -508,6 +541,18 @@ fn not_the_robot(run: &Run, what: &str) -> PyErr {
          (environment.kind)",
         run.runner().config().environment.kind.name()
     ))
+}
+
+/// The phase named `phase`, or a ConfigError naming it.
+fn phase_named(phase: &str) -> PyResult<dlcs::Phase> {
+    dlcs::Phase::ALL
+        .into_iter()
+        .find(|p| p.name() == phase)
+        .ok_or_else(|| {
+            config_error(format!(
+                "phase '{phase}': expected A1, A2, A3, B1, B2, C or H"
+            ))
+        })
 }
 
 /// The slot named `lcs`, or a ConfigError naming the field.

@@ -23,6 +23,9 @@ use super::population::Population;
 pub struct Compaction {
     /// Rows of the population kept, ascending.
     pub kept: Vec<usize>,
+    /// The original row of each row of the compacted population, in its order: `kept` from
+    /// [`compact`]; [`super::Xcs::compacted`]'s removals reorder the rows.
+    pub origin: Vec<usize>,
     /// Distinct messages given (with at least one matching rule).
     pub messages: usize,
     /// Messages whose decision the greedy cover alone (before the repair) got right.
@@ -251,8 +254,10 @@ pub fn compact(pop: &Population, visits: &[(Vec<u64>, u64)]) -> Compaction {
         .filter(|&i| decide(pop, &rows, messages[i].0, &mut pa) != Some(messages[i].1))
         .map(|i| messages[i].2)
         .sum();
+    let kept: Vec<usize> = rows.iter().map(|&k| k as usize).collect();
     Compaction {
-        kept: rows.iter().map(|&k| k as usize).collect(),
+        origin: kept.clone(),
+        kept,
         messages: n,
         greedy_agreement,
         agreement: 1.0 - wrong_weight as f64 / weight as f64,

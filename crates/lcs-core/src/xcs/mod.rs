@@ -831,11 +831,16 @@ impl Xcs {
             keep[k] = true;
         }
         // Descending: a swap-remove moves the last row, which is kept or already removed.
+        // `origin` follows the same swaps, so it names each remaining row's original row.
+        let mut found = found;
+        let mut origin: Vec<usize> = (0..keep.len()).collect();
         for k in (0..keep.len()).rev() {
             if !keep[k] {
                 out.remove_row(k);
+                origin.swap_remove(k);
             }
         }
+        found.origin = origin;
         (out, found)
     }
 

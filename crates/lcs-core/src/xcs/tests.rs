@@ -502,6 +502,16 @@ fn compaction_repairs_a_message_a_general_rule_would_answer_wrongly() {
     );
     assert!(kept.contains(&"#1:1".to_string()), "{kept:?}");
     assert_eq!(kept.len(), 4, "`00:1` carries nothing: {kept:?}");
+    // `origin` names the row each compacted row came from.
+    for (k, &o) in found.origin.iter().enumerate() {
+        assert_eq!(
+            small.population().rule_string(k),
+            x.population().rule_string(o)
+        );
+    }
+    let mut sorted = found.origin.clone();
+    sorted.sort_unstable();
+    assert_eq!(sorted, found.kept);
     x.set_learning(false);
     assert_eq!(x.step(&[0b11]), 0);
 }
