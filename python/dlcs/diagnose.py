@@ -66,7 +66,7 @@ def loss_breakdown(config: ExperimentConfig, seeds: Iterable[int], jobs: int | N
     """Train ``config`` for each seed and replay its test phase under every set of oracles
     (in parallel local processes)."""
     text = config.to_json()
-    results = parallel_map(_one, [(text, s) for s in seeds], jobs=jobs)
+    results = parallel_map(_one, [(text, s) for s in seeds], jobs=jobs, caller="dlcs.diagnose.loss_breakdown")
     replays, shapley, ceilings = [], [], []
     for b in results:
         seed = b["seed"]

@@ -8,7 +8,7 @@ values, effect sizes, p-values raw and Holm-adjusted across the enhancements com
 from the adjusted ones), then every table and figure under its thesis number. Table and figure
 kinds are dispatched through :data:`dlcs.report_tables.TABLE_KINDS` and
 :data:`dlcs.figures.FIGURE_KINDS`. The HTML has no external resources besides the PNGs and, beside each trajectory
-figure, its animated replay (:mod:`dlcs.replay`, linked from the caption).
+figure, its animated replay (:mod:`dlcs.replay`, inline under the caption).
 """
 
 from __future__ import annotations
@@ -98,7 +98,7 @@ class Renderer:
                 outs[inp.spec.id] = FigureOut(inp.spec, inp.path)
             else:
                 todo.append(inp)
-        for inp, fig in zip(todo, parallel_map(draw_figure, todo, self.study.jobs)):
+        for inp, fig in zip(todo, parallel_map(draw_figure, todo, self.study.jobs, caller="dlcs.report")):
             write_text(inp.key(), inp.path.with_suffix(".key"))
             outs[inp.spec.id] = fig
         return [outs[f.id] for f in specs]
@@ -230,9 +230,9 @@ TEMPLATES = jinja2.Environment(
 def build_report(study: Study, out: str | Path | None = None, names: Sequence[str] | None = None,
                  preset: str = "thesis") -> Path:
     """Run (or read) every experiment (``names``: only these, and only the runs they read) and
-    write ``<out>/report.html``: one file with the figures inline (also saved as PNGs in
-    ``figures/``); each trajectory figure links its animated replay, a separate self-contained
-    HTML file in ``figures/``. ``preset`` names the base config's preset in the report."""
+    write ``<out>/report.html``: one file with the figures and each trajectory figure's animated
+    replay inline (also saved in ``figures/`` as PNGs and self-contained replay HTML files).
+    ``preset`` names the base config's preset in the report."""
     out = Path(out if out is not None else study.out)
     t0 = time.perf_counter()
     renderer = Renderer(study, out)
@@ -253,7 +253,8 @@ def build_report(study: Study, out: str | Path | None = None, names: Sequence[st
     best = best_configuration(effects) if effects else ("", float("nan"), float("nan"))
     html = TEMPLATES.get_template("report.html.j2").render(
         version=__version__, study=study, seconds=time.perf_counter() - t0, alpha=ALPHA,
-        preset=preset, only=list(names) if names else None, image=_data_uri,
+        preset=preset, only=list(names) if names else None, image=_data_uri, replay_file=replay_path,
+        inline=_text,
         selections=selections, slug=item_slug, effects=effects,
         summary=_table(pl.DataFrame(summary_rows(effects))),
         summary_classes=[{"helped": "helped", "hurt": "hurt"}.get(e.verdict, "none") for e in effects],
@@ -276,6 +277,12 @@ def _data_uri(path: Path) -> str:
     import base64
 
     return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode("ascii")
+
+
+def _text(path: Path) -> str:
+    """A replay's HTML, inlined as an iframe's ``srcdoc`` (escaped by the template): the report
+    stays one file with its replays too (issue 22, item 5)."""
+    return Path(path).read_text(encoding="utf-8")
 
 
 def _rel(path: Path, out: Path) -> str:

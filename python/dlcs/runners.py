@@ -28,6 +28,7 @@ from typing import Any, Callable, Iterable, Iterator, Sequence, TypeVar
 import polars as pl
 from tqdm.auto import tqdm
 
+from ._spawn import check_main_guard
 from .config import ExperimentConfig
 from .io import check_claim
 
@@ -194,12 +195,14 @@ def _local(tasks: Sequence[Task], jobs: int) -> Iterator[tuple[Task, RunResult]]
             yield futures[fut], fut.result()
 
 
-def parallel_map(fn: Callable[[A], B], items: Sequence[A], jobs: int | None = None) -> list[B]:
+def parallel_map(fn: Callable[[A], B], items: Sequence[A], jobs: int | None = None,
+                 caller: str = "dlcs.runners.parallel_map") -> list[B]:
     """``[fn(x) for x in items]`` in spawned local processes (post-processing such as drawing
     figures; runs go through :func:`execute`)."""
     jobs = max(1, min(jobs or default_jobs(), len(items)))
     if jobs == 1:
         return [fn(x) for x in items]
+    check_main_guard(caller)
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=die_with_parent,
                              initargs=(os.getpid(),)) as pool:
@@ -252,6 +255,14 @@ def _dask(tasks: Sequence[Task], jobs: int, address: Any) -> Iterator[tuple[Task
             own_cluster.close()
 
 
+def spawns(backend: str, address: Any, jobs: int | None, tasks: int) -> bool:
+    """Whether running ``tasks`` starts worker processes here (local with more than one job, or a
+    Dask cluster of our own)."""
+    if backend == "dask":
+        return address is None
+    return min(jobs or default_jobs(), tasks) > 1
+
+
 def execute(
     tasks: Sequence[Task],
     *,
@@ -260,12 +271,17 @@ def execute(
     jobs: int | None = None,
     progress: bool = True,
     desc: str = "runs",
+    caller: str = "dlcs.runners.execute",
 ) -> Iterator[tuple[Task, RunResult]]:
-    """Run every task on ``backend``; yields ``(task, result)`` as runs finish."""
+    """Run every task on ``backend``; yields ``(task, result)`` as runs finish. ``caller`` names
+    the public call in the error raised when worker processes would be started from a script's
+    unguarded top level (DECISIONS N4)."""
     if backend not in BACKENDS:
         raise ValueError(f"backend '{backend}': expected one of {', '.join(BACKENDS)}")
     if not tasks:
         return
+    if spawns(backend, address, jobs, len(tasks)):
+        check_main_guard(caller)
     jobs = max(1, min(jobs or default_jobs(), len(tasks)))
     source = _local(tasks, jobs) if backend == "local" else _dask(tasks, jobs, address)
     with tqdm(total=len(tasks), desc=desc, unit="run", disable=not progress) as bar:
@@ -306,7 +322,7 @@ def run_many(
         for s in seeds
     ]
     results = {t.seed: r for t, r in execute(tasks, backend=backend, address=address, jobs=jobs,
-                                            progress=progress, desc=desc)}
+                                            progress=progress, desc=desc, caller="dlcs.run_many")}
     return [results[s] for s in seeds]
 
 

@@ -177,7 +177,7 @@ class Study:
         if not tasks:
             return
         for task, result in execute(tasks, backend=self.backend, address=self._address(), jobs=self.jobs,
-                                    progress=self.progress, desc="runs"):
+                                    progress=self.progress, desc="runs", caller="dlcs.experiment / dlcs.report"):
             self.cache.store(task.name, todo[(task.name, task.seed)][0], result)
             self.executed += 1
 

@@ -38,16 +38,7 @@ from . import _core
 from .cache import RunCache, check_name
 from .config import ExperimentConfig
 from .io import read_toml, write_parquet
-from ._spawn import check_main_guard
-from .runners import RunResult, Task, default_jobs, execute
-
-
-def _spawns(backend: str, address: Any, jobs: int | None, tasks: int) -> bool:
-    """Whether running ``tasks`` starts worker processes here (local with more than one job, or a
-    Dask cluster of our own)."""
-    if backend == "dask":
-        return address is None
-    return min(jobs or default_jobs(), tasks) > 1
+from .runners import RunResult, Task, execute
 
 
 def merge(base: ExperimentConfig, over: Mapping[str, Any]) -> ExperimentConfig:
@@ -116,9 +107,8 @@ def sweep(
                 frames.append(_labelled(name, cache.load(name, cfg, seed)))
             else:
                 tasks.append(Task(name, text, seed, time_budget_s))
-    if tasks and _spawns(backend, address, jobs, len(tasks)):
-        check_main_guard("dlcs.sweep")
-    for task, result in execute(tasks, backend=backend, address=address, jobs=jobs, progress=progress, desc="sweep"):
+    for task, result in execute(tasks, backend=backend, address=address, jobs=jobs, progress=progress, desc="sweep",
+                                caller="dlcs.sweep"):
         if cache is not None and result.finished:  # a run stopped by its budget is not cached
             cache.store(task.name, named[task.name], result)
         frames.append(_labelled(task.name, result))

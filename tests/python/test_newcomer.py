@@ -58,6 +58,15 @@ def test_an_unguarded_call_through_a_function_is_caught_too(tmp_path: Path) -> N
     assert r.returncode != 0 and 'if __name__ == "__main__":' in r.stderr, r.stderr
 
 
+def test_every_call_that_spawns_workers_checks_the_guard(tmp_path: Path) -> None:
+    # The check sits where processes are started (dlcs.runners), so run_many is caught as the
+    # sweep is, and names itself.
+    r = run_script(tmp_path, 'results = dlcs.run_many(cfg, seeds=[1, 2], jobs=2, progress=False)\n')
+    assert r.returncode != 0
+    assert "dlcs.run_many starts worker processes" in r.stderr and "my_sweep.py (line 5)" in r.stderr, r.stderr
+    assert "BrokenProcessPool" not in r.stderr
+
+
 def test_a_guarded_sweep_in_a_script_works(tmp_path: Path) -> None:
     r = run_script(tmp_path, '''
         if __name__ == "__main__":
@@ -141,6 +150,13 @@ def test_every_field_of_the_reference_is_explained() -> None:
     assert "lcs.l1.algorithm.beta" in paths and "schedule.phase_length" in paths and len(paths) > 100
     page = reference_markdown()
     assert "| `beta` |" in page and "## `lcs.l1.algorithm`" in page
+    # Kinds the default does not use are documented too, with the fields they bring.
+    other = page.split("# Kinds the default preset does not use", 1)[1]
+    tournament = other.split('## `lcs.<slot>.algorithm.selection`: `kind = "tournament"`', 1)[1].split("\n## ", 1)[0]
+    assert "| `tau` |" in tournament and "`0.4`" in tournament
+    generated = other.split('## `schedule.worlds`: `kind = "generated"`', 1)[1].split("\n## ", 1)[0]
+    assert "| `per` |" in generated and "| `generator` |" in generated
+    assert '`kind = "mutespec"`' in other and '`kind = "enhanced"`' in other
 
 
 # -- seeds, help, licences -------------------------------------------------------------------
