@@ -297,6 +297,64 @@ def leaf_paths(config: Any = None, preset: str = "default") -> Iterator[str]:
     yield from walk("", data)
 
 
+_SLOT = re.compile(r"^(lcs\.(l1|l2|l3|c1|c2)|environment\.lcs)\.")
+
+
+@dataclass
+class OtherKind:
+    """A kind of a tagged section that the preset does not use, with its fields' docs."""
+
+    section: str  # generic path: ``lcs.<slot>.`` stands for every slot and ``environment.lcs``
+    kind: str
+    meaning: str
+    fields: list[FieldDoc]
+
+
+def other_kinds(config: Any = None, preset: str = "default") -> Iterator[OtherKind]:
+    """Every kind of every tagged section that the config does not use, once per section of
+    the same name in every slot, with the fields it brings: their meaning from the schema,
+    default and range from the Rust core filling and validating a config that takes that kind
+    (``{kind = "..."}`` alone; a kind with required fields shows them without a default)."""
+    from .config import ExperimentConfig
+
+    cfg = config if config is not None else ExperimentConfig.preset(preset)
+    data = json.loads(cfg.to_json())
+    seen: set[tuple[str, str]] = set()
+    # A slot's sections before environment.lcs's: a robot config does not validate the latter.
+    for path in sorted(leaf_paths(cfg), key=lambda p: p.startswith("environment.")):
+        prop, value, _, _ = _walk(data, path)
+        inner = _non_null(prop)
+        objects = [a for a in _alternatives(inner) if "properties" in a]
+        tag = _tag(objects)
+        if tag is None or not isinstance(value, dict):
+            continue
+        generic = _SLOT.sub("lcs.<slot>.", path)
+        for variant in objects:
+            kind = variant["properties"][tag]["const"]
+            if kind == value.get(tag) or (generic, kind) in seen:
+                continue
+            seen.add((generic, kind))
+            names = [k for k, v in variant.get("properties", {}).items() if "const" not in v]
+            trial = _set(data, path, {tag: kind})
+            try:
+                filled = json.loads(_core.normalise_config_json(json.dumps(trial)))
+            except ValueError:
+                filled = None
+            docs: list[FieldDoc] = []
+            for name in names:
+                sub = variant["properties"][name]
+                if filled is not None:
+                    doc = _explain(filled, f"{path}.{name}")
+                else:
+                    doc = FieldDoc(path=f"{path}.{name}", meaning=_description(sub), default="(required)",
+                                   type=_type_name(sub))
+                doc.path = _SLOT.sub("lcs.<slot>.", doc.path)
+                if doc.meaning.startswith("A parameter of this kind"):
+                    doc.meaning = "a parameter of this kind (above)"
+                docs.append(doc)
+            yield OtherKind(section=generic, kind=f'{tag} = "{kind}"', meaning=_description(variant), fields=docs)
+
+
 def _cell(text: Any) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -344,6 +402,28 @@ def reference_markdown(preset: str = "default") -> str:
                 default = f"`{d.kind}`"
             out.append(f"| `{name}` | {_cell(d.meaning)} | {_cell(default)} | {_cell(d.range)} |")
         out.append("")
+    out += [
+        "# Kinds the default preset does not use",
+        "",
+        "The other kinds of every tagged section, with the fields each brings (`lcs.<slot>` stands",
+        "for each of `lcs.l1` .. `lcs.c2` and for `environment.lcs`, which take the same sections).",
+        "Defaults and ranges are the Rust core's for a config that chooses that kind alone",
+        "(`[lcs.l1.algorithm.selection]` then `kind = \"tournament\"`); a parameterless kind has no table.",
+        "",
+    ]
+    for other in other_kinds(cfg):
+        out.append(f"## `{other.section}`: `{other.kind}`")
+        out.append("")
+        if other.meaning:
+            out += [other.meaning, ""]
+        if other.fields:
+            out += ["| field | meaning | default | range |", "|---|---|---|---|"]
+            for d in other.fields:
+                name = d.path.rsplit(".", 1)[-1]
+                default = f"`{d.kind}`" if d.fields and d.kind else (
+                    "section" if d.fields else f"`{json.dumps(d.default, ensure_ascii=False)}`")
+                out.append(f"| `{name}` | {_cell(d.meaning)} | {_cell(default)} | {_cell(d.range)} |")
+            out.append("")
     return "\n".join(out) + "\n"
 
 
@@ -358,4 +438,4 @@ def cmd_config(args: Any) -> int:
     return 0
 
 
-__all__ = ["FieldDoc", "explain", "leaf_paths", "reference_markdown"]
+__all__ = ["FieldDoc", "OtherKind", "explain", "leaf_paths", "other_kinds", "reference_markdown"]
