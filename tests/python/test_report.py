@@ -56,9 +56,9 @@ def test_report_has_every_table_and_figure(report: tuple[Path, Study]) -> None:
             png = out / "figures" / f"{slug}.png"
             assert png.exists() and png.stat().st_size > 5_000, f"{png} empty"
             assert f"data-file='figures/{slug}.png'" in html  # inline (a data URI), saved beside it too
-            if f.kind == "trajectory":  # its animated replay beside it, linked from the caption
+            if f.kind == "trajectory":  # its animated replay inline under the caption, saved beside it too
                 assert (out / "figures" / f"{slug}.replay.html").stat().st_size > 5_000
-                assert f"href='figures/{slug}.replay.html'" in html
+                assert f"data-file='figures/{slug}.replay.html'><summary>animated replay</summary><iframe" in html
     # 15 concrete configs x 3 seeds + the trajectory / scenario seeds (101..105)
     assert study.executed >= 45
 
@@ -67,10 +67,13 @@ def test_report_is_one_file_naming_its_preset(report: tuple[Path, Study]) -> Non
     out, _ = report
     html = (out / "report.html").read_text(encoding="utf-8")
     assert "base config: the <code>thesis</code> preset" in html
-    # Every image is inline; the only files it links are the replays (separate HTML files).
+    # Every image and every replay is inline: the report links no file at all.
     assert re.findall(r"<img src='([^']{0,22})", html) and all(
         s.startswith("data:image/png;base64,") for s in re.findall(r"<img src='([^']{0,22})", html))
-    assert all(h.endswith(".replay.html") or h.startswith("#") for h in re.findall(r"href='([^']+)'", html))
+    assert all(h.startswith("#") for h in re.findall(r"href='([^']+)'", html))
+    frames = re.findall(r"<iframe loading='lazy' title='[^']*' srcdoc='([^']*)'", html)
+    assert frames and all("&lt;canvas" in f or "&lt;svg" in f for f in frames), "a replay is inlined whole"
+    assert not re.findall(r"(?:src|href)=['\"](?!data:|#)[^'\"]+\.(?:png|html|js)['\"]", html)
 
 
 def test_report_only_runs_what_the_chosen_experiments_read(tmp_path: Path) -> None:
