@@ -284,7 +284,12 @@ class Generator:
             lines.append(f"    {py_name(cls.tag[0])}: Literal[{cls.tag[1]!r}] = field(default={cls.tag[1]!r}, init=False)")
         if cls.wraps is not None:
             lines.append(f"    WRAPS: ClassVar[str] = {cls.wraps!r}")
-        lines += [self.field_line(cls, k) for k in cls.fields]
+        for k in cls.fields:
+            lines.append(self.field_line(cls, k))
+            # An attribute docstring (PEP 257): what IDEs show on hover and the API reference lists.
+            doc = first_line(cls.fields[k].get("description") if isinstance(cls.fields[k], dict) else None)
+            if doc:
+                lines.append(f'    """{doc}"""')
         if len(lines) == 2:
             lines.append("    pass")
         return "\n".join(lines)

@@ -29,13 +29,18 @@ class ExperimentConfig(Record, ConfigMixin):
     """One experiment run's configuration."""
     controller: ControllerKind = 'dlcs'
     environment: EnvironmentConfig = field(default_factory=lambda: EnvironmentConfig())
+    """The environment the run drives: the robot (default; every section above) or one of lcs-core's benchmark tasks (a maze, the multiplexer) with its own learner ([`crate::trials`])."""
     l1_flag_required: bool = False
+    """L1 is also judged on its flag (bit 1 = target type), DESIGN B6; off by default."""
     lcs: LcsConfigs = field(default_factory=lambda: LcsConfigs())
+    """The classifier system of each slot (used where `learners.<slot>.kind = "lcs"`)."""
     learners: LearnerConfigs = field(default_factory=lambda: LearnerConfigs())
+    """What learns (or acts) in each slot, in training and in the test phase."""
     recording: RecordingConfig = field(default_factory=lambda: RecordingConfig())
     reward: RewardConfig = field(default_factory=lambda: RewardConfig())
     schedule: ScheduleConfig = field(default_factory=lambda: ScheduleConfig())
     task: TaskConfig = field(default_factory=lambda: TaskConfig())
+    """What each slot senses and how the coordinators are fed."""
     world: WorldConfig = field(default_factory=lambda: WorldConfig())
 
 
@@ -43,22 +48,34 @@ class ExperimentConfig(Record, ConfigMixin):
 class EnvironmentConfig(Record):
     """`environment` in the experiment config. With `kind = "robot"` (the default) the rest of this section is unused; otherwise the robot's sections are."""
     address_bits: int = 2
+    """Address bits of the multiplexer (`kind = "multiplexer"`): 2 = the 6-multiplexer, 3 = 11 bits, 4 = 20, 5 = 37."""
     kind: EnvironmentKind = 'robot'
     lcs: LcsConfig = field(default_factory=lambda: LcsConfig(action_len=3, algorithm=AlgorithmXcs(do_action_set_subsumption=False), condition_len=16, p_general=0.33, population=0))
+    """The classifier system (`learner = "lcs"`); its message and action widths are the environment's, and `population = 0` (the default) stands for the environment's standard N (Woods1/2 800, Maze4-6 1,600, Woods14 2,000; the 6/11/20/37-multiplexer 400 / 800 / 2,000 / 5,000), both set when the config is read. Default: XCS as the field runs the mazes (P# 0.33, γ 0.71, no action-set subsumption; DECISIONS X4, T4)."""
     learner: LearnerKind = 'lcs'
+    """What learns: `lcs` (the classifier system below), `table` or `random`."""
     maze: MazeName = 'woods1'
+    """The maze (`kind = "maze"`): woods1, woods2, maze4, maze5, maze6, woods14."""
     step_limit: int = 50
+    """Steps after which a trial is cut (the mazes; the multiplexer's trials are one step)."""
     table: TableConfig = field(default_factory=lambda: TableConfig())
+    """The table learner (`learner = "table"`); default one-step Q-learning, γ 0.71, random actions on explore trials, greedy on exploit trials."""
     trials: int = 4000
+    """Iterations of the run: explore trials, each followed by an exploit trial."""
 
 
 @dataclass(kw_only=True)
 class TableConfig(Record):
     epsilon: float = 1.0
+    """ε while learning (exploration rate of the training phases)."""
     gamma: float = 0.71
+    """γ, the discount of the successor's value (0: every cycle is its own problem)."""
     initial_value: float = 0.0
+    """Q of an unvisited pair (1: optimistic for rewards in [-1, 1])."""
     step_size: float | None = 0.2
+    """α of the constant-step rule; absent = sample averages (1/n)."""
     test_epsilon: float = 0.0
+    """ε when frozen. A frozen reactive policy that always gives a message the same answer can livelock (aside from an obstacle, back towards the target, aside again); 1% random answers let it leave (docs/DECISIONS.md T2). 0 = greedy."""
 
 
 @dataclass(kw_only=True)
@@ -85,21 +102,30 @@ class LearnerConfigs(Record):
 class SlotConfig(Record):
     """One slot's learner choice (`learners.<slot>` in the experiment config)."""
     explore_rate: float = 0.5
+    """Probability that a learning cycle is an explore cycle (the learner's own exploration, and it learns); else an exploit cycle (greedy, no learning). 1 = every cycle explores: the strength-based system and the table always act and learn this way. XCS learns its accuracies right only from explore cycles whose actions are random (`p_explr = 1`): an over-general rule updated only where the greedy choice picks it looks accurate (docs/DECISIONS.md X7); mixing such cycles with greedy exploit ones is the field's explore/exploit regime, here per cycle, so the robot still behaves while it learns."""
     kind: LearnerKind = 'lcs'
     table: TableConfig = field(default_factory=lambda: TableConfig(epsilon=0.1, gamma=0.0, initial_value=1.0, step_size=None, test_epsilon=0.01))
+    """The table learner's parameters (used when `kind = "table"`). Its default values are optimistic (an untried output is worth R+ = 1), so the frozen table chooses at random among the outputs that were never punished, as the oracle does; a table that answers each message with the one correct output it found first is a deterministic reactive policy, and those livelock at obstacles (avoid aside, chase back, blocked again: docs/DECISIONS.md T2)."""
     test: TestKind = 'trained'
     test_p_random: float = 0.0
+    """Probability that a trained learner's test-phase output is replaced by a uniformly random one (default 0). The table reference (`table.test_epsilon`) and the XCS slots (`frozen_p_explr`) answer 1% at random when frozen, which frees a reactive frozen robot from the absorbing states a deterministic answer makes (pushing into a wall under an unchanged message); this gives any learner the same (docs/DECISIONS.md S12)."""
 
 
 @dataclass(kw_only=True)
 class RecordingConfig(Record):
     """What is recorded besides the summary."""
     ceilings: bool = True
+    """Count, per phase and slot, which outputs were correct for each message visited (the information ceilings, [`crate::ceilings`])."""
     curve_stride: int = 10
+    """Curve rows every `curve_stride` iterations of a phase (and at its last iteration)."""
     max_points_per_phase: int = 1000
+    """Cap on the curve points of one phase (per metric): a phase of length L records every `max(curve_stride, ceil(L / max_points_per_phase))`-th iteration (and its last one), so the curves' memory is bounded whatever the horizon: at most `max_points_per_phase + 1` rows per metric and phase. Default 1,000."""
     trajectory: bool = True
+    """Record the robot's trajectory in the test phase C."""
     trajectory_iterations: int = 300
+    """How many phase-C iterations the trajectory covers (DESIGN B21: 300; at most [`MAX_TRAJECTORY`], so that it never grows with the horizon)."""
     window: int = 500
+    """Moving window of the window curves, in iterations (DESIGN B20: 500)."""
 
 
 @dataclass(kw_only=True)
@@ -107,25 +133,38 @@ class RewardConfig(Record):
     """The reinforcement program's reward rule."""
     kind: RewardKind = 'constant'
     r_minus: float = -1.0
+    """R-, paid for a wrong one (DESIGN B22: -1)."""
     r_plus: float = 1.0
+    """R+, paid for a correct output (DESIGN B22: +1)."""
 
 
 @dataclass(kw_only=True)
 class ScheduleConfig(Record):
     """Schedule configuration (`schedule` in the experiment config)."""
     a1_obstacles: bool = False
+    """A1's chase runs with the obstacles on (DESIGN B19: off). L1's message with `task.l1_mask` holds the infeasible moves, which an A1 without obstacles never sets."""
     a2_p_blocked: float = 0.5
+    """Probability that an A2 trial is a blocked situation (DESIGN B19: 0.5)."""
     a3_calm: int = 5
+    """Length of the A3 calm episodes between them (docs/DECISIONS.md D3: 5; DESIGN B19's 25, half of the phase, lets the always-rewarded calm rules take L3 over). A config or checkpoint that does not give it gets DESIGN B19's 25."""
     a3_episode: int = 25
+    """Length of the A3 danger episodes (DESIGN B19: 25)."""
     a3_obstacles: bool = False
+    """A3's escape episodes run with the obstacles on (DESIGN B19: off). With the `feasible` sensors L3's message holds the infeasible moves, so an A3 without obstacles leaves the messages of phase C's danger near walls unseen (docs/DECISIONS.md S12)."""
     b_low_learning: bool = False
+    """The low levels running in B1 (L1, L2) and B2 (L1, L2, L3) keep learning there (DESIGN B19: frozen, so that the coordinator learns on fixed low levels)."""
     holistic_phases: int = 5
+    """Holistic phase length in phase lengths (DESIGN B19: 5, the length of A1..B2)."""
     kind: ScheduleKind = 'staged'
     only: list[Phase] = field(default_factory=lambda: [])
+    """Run only these phases of the schedule, in its order (empty = all): e.g. `["A2"]` trains L2 alone, as benches and micro-studies do."""
     phase_length: int | None = None
+    """Iterations per phase; overrides the profile when set."""
     profile: Profile = 'standard'
     test_learning: bool = False
+    """All five LCSs keep learning in the test phase C (DESIGN (e) open decision 6; default off, "fixing the system")."""
     worlds: TrainingWorlds = field(default_factory=lambda: TrainingWorldsFixed())
+    """The layouts the training phases run in: `fixed` (`world.layout`) or `generated` (docs/DECISIONS.md W5)."""
 
 
 @dataclass(kw_only=True)
@@ -141,6 +180,7 @@ class TrainingWorldsGenerated(Record):
     TAG: ClassVar[tuple[str, str]] = ('kind', 'generated')
     kind: Literal['generated'] = field(default='generated', init=False)
     generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig())
+    """The generator's ranges (any subset; the rest its defaults)."""
     per: WorldsPer = 'phase'
 
 
@@ -148,22 +188,32 @@ class TrainingWorldsGenerated(Record):
 class GeneratorConfig(Record):
     """The ranges a generated layout is drawn from (each `[lo, hi]`, inclusive; counts are integers). TOML / JSON: any subset of the fields; an unknown key is an error."""
     attempts: int = 1000
+    """Draws tried before giving up."""
     corridor_width: list[float] = field(default_factory=lambda: [3.0, 4.0])
     discs: list[int] = field(default_factory=lambda: [0, 3])
     doorway_width: list[float] = field(default_factory=lambda: [2.5, 4.0])
     doorways: list[int] = field(default_factory=lambda: [1, 2])
+    """Doorways per wall and their width."""
     height: list[float] = field(default_factory=lambda: [30.0, 50.0])
     lair_size: float = 3.0
+    """Side of the square lair."""
     min_goal_distance: float = 10.0
+    """Least straight distance from start to goal and from goal to the lair's centre."""
     object_radius: float = 0.35
     obstacle_size: list[float] = field(default_factory=lambda: [2.0, 7.0])
+    """Extent of an obstacle (a rectangle's sides, a disc's or polygon's diameter)."""
     p_corridor: float = 0.3
+    """Probability that a wall is doubled into a corridor (its twin's doorway at the other end)."""
     polygons: list[int] = field(default_factory=lambda: [0, 3])
     rects: list[int] = field(default_factory=lambda: [2, 6])
+    """How many rectangles, discs and convex polygons."""
     robot_radius: float = 0.35
+    """The bodies the layout must be solvable for."""
     wall_thickness: float = 1.0
     walls: list[int] = field(default_factory=lambda: [0, 1])
+    """Walls across the whole arena (all along one axis), each with doorways."""
     width: list[float] = field(default_factory=lambda: [30.0, 50.0])
+    """Arena width and height ranges."""
 
 
 @dataclass(kw_only=True)
@@ -171,7 +221,9 @@ class TaskConfig(Record):
     """The `task` section of the experiment config."""
     coordinator_inputs: CoordinatorInputs = 'sensors'
     judge: Judge = 'local'
+    """What a correct move is: `local` (the thesis's straight line) or `geodesic` (along the path around obstacles; with `controller = "oracle"` the planner oracle)."""
     l1_mask: bool = False
+    """Under `feasible`, L1's message carries the mask too."""
     sensors: SensorProfile = 'feasible'
 
 

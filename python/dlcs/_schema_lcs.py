@@ -14,19 +14,33 @@ WeakMatchOf: TypeAlias = Literal['population_mean', 'initial_strength']
 @dataclass(kw_only=True)
 class LcsConfig(Record, ConfigMixin):
     action_len: int = 4
+    """m, bits per action (1..=64)."""
     algorithm: Algorithm = field(default_factory=lambda: AlgorithmStrength())
+    """The classifier system these settings build: `{ kind = "strength" }` (default) or `{ kind = "xcs", ... }`."""
     auction: AuctionConfig = field(default_factory=lambda: AuctionConfig())
+    """The auction: bids, effective bids and the winner's selection (strength-based systems)."""
     condition_len: int = 4
+    """ℓ, positions per condition (1..; multi-word above 64)."""
     covering: Covering = field(default_factory=lambda: CoveringMultiAction(weak_match_of='initial_strength', weak_match_phi=0.5))
+    """What happens when no classifier matches the message (SCS fallback or covering A-D)."""
     ga: GaConfig = field(default_factory=lambda: GaConfig())
+    """The genetic algorithm: its trigger, scope and operators."""
     initial_rules: list[str] = field(default_factory=lambda: [])
+    """Rules (`cond:action [strength]`) placed first; the rest of the population is random."""
     initial_strength: float = 10.0
+    """S0, initial strength."""
     oscillation: Oscillation = field(default_factory=lambda: OscillationOff())
+    """The oscillation remedy (Mutespec, DESIGN B17); off by default."""
     p_general: float = 0.2
+    """P#_init: probability that a random initial position is # (SCS `pgeneral`)."""
     payment: PaymentConfig = field(default_factory=lambda: PaymentConfig())
+    """Payments: how a winner pays its bid (the rule) and passes it back (the bucket brigade)."""
     population: int = 100
+    """N, classifiers (XCS: the bound on Σ numerosity)."""
     strength_min: float = 0.1
+    """S_min, the strength floor applied after every update (CFS-C CfStrMin)."""
     tax: TaxConfig = field(default_factory=lambda: TaxConfig())
+    """Taxes: the life tax and the bid tax, and their rule."""
 
 
 @dataclass(kw_only=True)
@@ -41,33 +55,59 @@ class AlgorithmXcs(Record):
     TAG: ClassVar[tuple[str, str]] = ('kind', 'xcs')
     kind: Literal['xcs'] = field(default='xcs', init=False)
     alpha: float = 0.1
+    """α, accuracy fall-off above ε0: κ = α (ε/ε0)^−ν."""
     beta: float = 0.2
+    """β, learning rate of p, ε, as and F."""
     chi: float = 0.8
+    """χ, crossover probability per GA call."""
     crossover: XcsCrossover = field(default_factory=lambda: XcsCrossoverTwoPoint())
     delta: float = 0.1
+    """δ: fraction of the mean fitness below which it is raised."""
     do_action_set_subsumption: bool = True
+    """Action-set subsumption: the most general subsumer of [A] absorbs the rest it covers."""
     do_ga: bool = True
+    """Whether the GA runs at all; off, rules come from covering alone (fully specific with P# 0: the robot's low levels, docs/DECISIONS.md X7)."""
     do_ga_subsumption: bool = True
+    """GA subsumption: a parent that could subsume absorbs its more specific child."""
     epsilon_0: float = 0.01
+    """ε0, the error below which a classifier is accurate (κ = 1); 1% of the maximum reward."""
     epsilon_i: float = 0.0
+    """ε_I, the prediction error of covered (and initial) classifiers."""
     error_update: ErrorUpdate = 'prior_prediction'
+    """ε measured against the prediction before or after this step's update (G1)."""
     exploit_tolerance: float = 0.0
+    """Exploit and frozen cycles choose at random among the actions whose PA is within this of the best (0 = the paper's argmax, ties at random). A frozen reactive controller that always answers a message the same way livelocks at obstacles; choosing among the actions predicted as good as the best, as a table does among its never-punished outputs, does not (docs/DECISIONS.md X7)."""
     exploit_updates: bool = True
+    """Multi-step (γ > 0) exploit cycles update [A]_{t−1} (and run action-set subsumption) without the GA, as XCSJava's and xcsf's multi-step loops do; off, exploit cycles learn nothing (G2). Single-step (γ = 0) exploit cycles never learn."""
     f_i: float = 0.01
+    """F_I, the fitness of covered (and initial) classifiers."""
     frozen_p_explr: float = 0.0
+    """Probability of a uniformly random action on a frozen cycle (0 = greedy)."""
     gamma: float = 0.71
+    """γ, discount of the next step's max PA in multi-step problems; 0 makes every cycle its own problem (single-step: [A] is updated with P = r at the end of its cycle)."""
     gradient: bool = False
+    """Gradient prediction update (Butz, Goldberg & Lanzi 2005): p's step scaled by F / Σ_{[A]} F. Off in the paper; it lets XCS learn the longer mazes (DECISIONS X5)."""
     inherit_action_set_size: bool = True
+    """A GA child starts with its parent's action-set size estimate (the paper's copy, XCSJava, xcsf); off, with 1 (this crate before G3)."""
     mu: float = 0.04
+    """μ, mutation probability per position (and for the action unless `mu_action` is set)."""
     mu_action: float | None = None
+    """Mutation probability of the action; absent = μ (the paper). A child whose action is mutated keeps its parent's prediction, made for another action: in a slot of 16 actions explored a few thousand times such children misstate [M]'s other actions until their niche is explored (docs/DECISIONS.md X7)."""
     nu: float = 5.0
+    """ν, exponent of the accuracy fall-off."""
     p_explr: float = 1.0
+    """p_explr: probability of a uniformly random action in an explore cycle (else the best action). 1 = the pure-explore trials of the field's benchmarks; below 1 = ε-greedy."""
     p_i: float = 0.01
+    """p_I, ε_I, F_I: prediction, error and fitness of covered (and initial) classifiers."""
     selection: XcsSelection = field(default_factory=lambda: XcsSelectionRoulette())
     theta_del: int = 20
+    """θ_del: experience above which a low-fitness classifier's deletion vote is raised."""
     theta_ga: int = 25
+    """θ_GA: the GA runs in [A] when t − Σ ts·num / Σ num > θ_GA."""
     theta_mna: int | None = None
+    """θ_mna: covering runs until [M] holds this many actions; absent = all 2^action_len."""
     theta_sub: int = 20
+    """θ_sub: experience above which an accurate classifier may subsume."""
 
 
 @dataclass(kw_only=True)
@@ -109,14 +149,23 @@ class XcsSelectionTournament(Record):
 @dataclass(kw_only=True)
 class AuctionConfig(Record):
     bid1: float = 1.0
+    """The bid's constant term (SCS `bid1`)."""
     bid2: float = 0.0
+    """The bid's specificity coefficient (SCS `bid2`)."""
     bid_sigma: float = 0.075
+    """σ of the Gaussian noise of the effective bid (SCS `bidsigma`): EB_i = cbid · (ebid1 + ebid2 · spec_i) · S_i + N(0, bid_sigma)."""
     cbid: float = 0.1
+    """c_bid, the bid coefficient: B_i = cbid · (bid1 + bid2 · spec_i) · S_i."""
     ebid1: float = 1.0
+    """The effective bid's constant term (SCS `ebid1`)."""
     ebid2: float = 0.0
+    """The effective bid's specificity coefficient (SCS `ebid2`)."""
     frozen_selection: Selection = field(default_factory=lambda: SelectionRewardRate())
+    """Winner selection of a frozen LCS (default `max`: DESIGN B9's deterministic argmax)."""
     rule: AuctionRule = field(default_factory=lambda: AuctionRuleStandard())
+    """How bids and effective bids are computed: `standard` (SCS, from `cbid` and `bid1..ebid2`) or one of the default-hierarchy rules (the other kinds)."""
     selection: Selection = field(default_factory=lambda: SelectionMax())
+    """Winner selection while learning (default `max`, SCS)."""
 
 
 @dataclass(kw_only=True)
@@ -205,8 +254,10 @@ class CoveringRandom(Record):
     TAG: ClassVar[tuple[str, str]] = ('kind', 'random')
     kind: Literal['random'] = field(default='random', init=False)
     p_dont_care: float = 0.33
+    """Probability that a position of the new condition is #."""
     weak_match_of: WeakMatchOf = 'population_mean'
     weak_match_phi: float | None = None
+    """φ: also cover when the match set's total strength is below φ times the reference (`weak_match_of`); none: only when nothing matches."""
 
 
 @dataclass(kw_only=True)
@@ -216,6 +267,7 @@ class CoveringGeneraliseNearest(Record):
     kind: Literal['generalise_nearest'] = field(default='generalise_nearest', init=False)
     weak_match_of: WeakMatchOf = 'population_mean'
     weak_match_phi: float | None = None
+    """φ: also cover when the match set's total strength is below φ times the reference (`weak_match_of`); none: only when nothing matches."""
 
 
 @dataclass(kw_only=True)
@@ -225,6 +277,7 @@ class CoveringSpecialise(Record):
     kind: Literal['specialise'] = field(default='specialise', init=False)
     weak_match_of: WeakMatchOf = 'population_mean'
     weak_match_phi: float | None = None
+    """φ: also cover when the match set's total strength is below φ times the reference (`weak_match_of`); none: only when nothing matches."""
 
 
 @dataclass(kw_only=True)
@@ -233,9 +286,12 @@ class CoveringMultiAction(Record):
     TAG: ClassVar[tuple[str, str]] = ('kind', 'multi_action')
     kind: Literal['multi_action'] = field(default='multi_action', init=False)
     k: int | None = None
+    """Classifiers created per covering event (none: min(4, 2^m)), with distinct random actions."""
     p_dont_care: float = 0.33
+    """Probability that a position of the new condition is #."""
     weak_match_of: WeakMatchOf = 'population_mean'
     weak_match_phi: float | None = None
+    """φ: also cover when the match set's total strength is below φ times the reference (`weak_match_of`); none: only when nothing matches."""
 
 
 @dataclass(kw_only=True)
@@ -248,14 +304,23 @@ class CoveringCoverEffector(Record):
 @dataclass(kw_only=True)
 class GaConfig(Record):
     child_strength: ChildStrength = field(default_factory=lambda: ChildStrengthFraction(fraction=0.5))
+    """Strength of the children (default `parents_mean`, SCS)."""
     crossover: Crossover = field(default_factory=lambda: CrossoverTwoPoint())
+    """The crossover operator (default `scs_sites`, SCS)."""
     crowding_factor: int = 3
+    """Crowding: a child replaces the most similar of `crowding_factor` candidates (SCS `crowdingfactor`)."""
     crowding_subpop: int = 3
+    """Crowding: each candidate is the weakest of `crowding_subpop` random members (SCS `crowdingsubpop`)."""
     p_cross: float = 1.0
+    """Probability that a mating pair is crossed (SCS `pcrossover`)."""
     p_mut: float = 0.02
+    """Probability of mutating each condition position and action bit of a child (SCS `pmutation`)."""
     proportion_select: float = 0.2
+    """Share of the population replaced per GA call (SCS `proportionselect`): round(proportion_select · N / 2) mating pairs."""
     scope: GaScope = field(default_factory=lambda: GaScopeMatchSetParents())
+    """Which classifiers the GA draws parents from and replaces (the kinds)."""
     trigger: GaTrigger = field(default_factory=lambda: GaTriggerPeriod(period=1000))
+    """When the GA runs (default: every `period` learning cycles, SCS; the other kinds)."""
 
 
 @dataclass(kw_only=True)
@@ -386,7 +451,9 @@ class OscillationMutespec(Record):
 @dataclass(kw_only=True)
 class PaymentConfig(Record):
     across_problems: bool = False
+    """Also pass it to the last winner of the previous problem, i.e. ignore `end_problem` (SCS: true; lcs-core's default: false)."""
     bucket_brigade: bool = True
+    """Pass the winner's bid to the previous winner (Holland's bucket brigade)."""
     rule: PaymentRule = field(default_factory=lambda: PaymentRuleStandard())
 
 
@@ -407,7 +474,9 @@ class PaymentRuleGated(Record):
 @dataclass(kw_only=True)
 class TaxConfig(Record):
     bid_tax: float = 0.01
+    """Tax_bid, on members of the match set."""
     life_tax: float = 0.0
+    """Tax_life, on every classifier."""
     rule: TaxRule = field(default_factory=lambda: TaxRuleStandard())
 
 

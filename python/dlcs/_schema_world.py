@@ -13,33 +13,52 @@ EscapeTarget: TypeAlias = Literal['away_from_predator', 'to_lair']
 @dataclass(kw_only=True)
 class WorldConfig(Record, ConfigMixin):
     blocked_lookahead: float = 1.5
+    """Look-ahead of the blocked test, in steps (B2)."""
     catch_radius: float = 1.0
+    """|R - O| at which prey is caught and the predator captures the robot."""
     deliver_radius: float = 1.0
+    """|R - G| at which a carried object is delivered."""
     escape_target: EscapeTarget = 'away_from_predator'
     layout: Layout = field(default_factory=lambda: Layout())
     object_radius: float = 0.35
     object_speed: float = 0.5
+    """Object speed per iteration, prey and predator."""
     obstacles_enabled: bool = True
+    """Obstacles present (phases A1 and A3: false; walls are always present)."""
     p_danger: float = 0.02
+    """Per-iteration probability that a prey object turns predator (B2; phases A1, B1: 0)."""
     prey_turn_deg: float = 30.0
+    """Prey heading change per iteration: uniform in [-prey_turn_deg, +prey_turn_deg]."""
     respawn_goal_clearance: float = 1.0
+    """Minimum distance of a (re)spawned object from the goal."""
     respawn_min_distance: float = 5.0
+    """Minimum distance of a (re)spawned object from the robot."""
     robot_radius: float = 0.35
+    """Robot disc radius r_R."""
     sensor_range: float = 2.0
+    """Range of the 8 range-sensor rays (B4)."""
     step: float = 1.0
+    """Robot step length s."""
     t_danger_max: int = 40
+    """Longest danger episode (iterations)."""
     t_hide: int = 3
+    """Consecutive iterations in the lair that end a danger episode."""
     tie_tolerance: float = 1e-09
+    """Distances within this tolerance tie (both directions correct, B1)."""
 
 
 @dataclass(kw_only=True)
 class Layout(Record):
     """The static world: arena, robot start, goal point, lair and obstacles (DESIGN B1)."""
     arena: list[float] = field(default_factory=lambda: [40.0, 40.0])
+    """Width and height; the arena is [0, w] x [0, h], bounded by walls."""
     goal: list[float] = field(default_factory=lambda: [35.5, 35.5])
+    """Goal point G."""
     lair: Rect = field(default_factory=lambda: Rect(max=[5.0, 38.0], min=[2.0, 35.0]))
+    """Lair L (the robot hides here; the object never enters it)."""
     obstacles: list[Obstacle] = field(default_factory=lambda: [ObstacleRect(rect=Rect(max=[11.0, 19.0], min=[8.0, 8.0])), ObstacleRect(rect=Rect(max=[29.0, 15.0], min=[18.0, 12.0])), ObstacleRect(rect=Rect(max=[31.0, 31.0], min=[28.0, 20.0])), ObstacleRect(rect=Rect(max=[23.0, 29.0], min=[12.0, 26.0])), ObstacleRect(rect=Rect(max=[38.0, 9.0], min=[33.0, 6.0]))])
     start: list[float] = field(default_factory=lambda: [20.5, 3.5])
+    """Robot start R0 at every phase start."""
 
 
 @dataclass(kw_only=True)

@@ -205,3 +205,21 @@ def test_benchmark_environments_default_to_their_standard_trials() -> None:
     exp.run(progress=False)
     accuracy = exp.summary().filter(pl.col("metric") == "correct")["window"][0]
     assert accuracy > 0.99  # 4,000 trials left XCS at 0.82 (issue 22)
+
+
+def test_config_fields_carry_their_meaning_where_editors_and_the_api_reference_look() -> None:
+    # Each generated field is followed by its Rust doc comment as an attribute docstring.
+    import ast
+    import inspect
+
+    from dlcs import _schema_lcs
+
+    tree = ast.parse(inspect.getsource(_schema_lcs))
+    xcs = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "AlgorithmXcs")
+    docs: dict[str, str] = {}
+    for field, after in zip(xcs.body, xcs.body[1:]):
+        if (isinstance(field, ast.AnnAssign) and isinstance(field.target, ast.Name) and isinstance(after, ast.Expr)
+                and isinstance(after.value, ast.Constant) and isinstance(after.value.value, str)):
+            docs[field.target.id] = after.value.value
+    assert "learning rate" in docs["beta"] and "accuracy" in docs["alpha"], docs
+    assert len(docs) >= 20
