@@ -265,17 +265,38 @@ impl ExactIndex {
         self.general.clear();
         self.general_at.clear();
         self.rows = 0;
-        for i in 0..rows {
-            self.rows += 1;
-            self.next.push(NONE);
-            self.general_at.push(NONE);
-            self.link(
-                len,
-                i,
-                &care[i * words..(i + 1) * words],
-                &value[i * words..(i + 1) * words],
-            );
+        for _ in 0..rows {
+            self.append(len, words, care, value);
         }
+    }
+
+    /// Build the index for the owner's `care.len() / words` rows unless it covers them (first
+    /// step, after deserialization): the one place both owners rebuild from.
+    pub(crate) fn ensure_covers(
+        &mut self,
+        len: usize,
+        words: usize,
+        care: &[u64],
+        value: &[u64],
+        capacity: usize,
+    ) {
+        if !self.covers(care.len() / words) {
+            self.rebuild(len, words, care, value, capacity);
+        }
+    }
+
+    /// Link row `rows` (present in `care` / `value`) as a new last row.
+    fn append(&mut self, len: usize, words: usize, care: &[u64], value: &[u64]) {
+        let i = self.rows;
+        self.rows += 1;
+        self.next.push(NONE);
+        self.general_at.push(NONE);
+        self.link(
+            len,
+            i,
+            &care[i * words..(i + 1) * words],
+            &value[i * words..(i + 1) * words],
+        );
     }
 
     /// Append row `rows` (the owner pushed it); rebuilds when the buckets would fill beyond
@@ -286,15 +307,7 @@ impl ExactIndex {
             self.rebuild(len, words, care, value, 2 * (i + 1));
             return;
         }
-        self.rows += 1;
-        self.next.push(NONE);
-        self.general_at.push(NONE);
-        self.link(
-            len,
-            i,
-            &care[i * words..(i + 1) * words],
-            &value[i * words..(i + 1) * words],
-        );
+        self.append(len, words, care, value);
     }
 
     /// Put row `i` (not linked) into its chain, in row order, or into the general list.

@@ -242,9 +242,9 @@ impl ClassifierStore {
     /// Build the [`ExactIndex`] if the conditions are too long for the [`MatchIndex`] and it
     /// is not current (first step, after deserialization).
     pub(crate) fn ensure_exact_index(&mut self) {
-        if !self.indexable() && !self.exact.covers(self.len()) {
+        if !self.indexable() {
             let capacity = self.strength.capacity();
-            self.exact.rebuild(
+            self.exact.ensure_covers(
                 self.condition_len,
                 self.words,
                 &self.care,

@@ -169,9 +169,9 @@ impl Population {
                 self.index
                     .rebuild(self.condition_len, &self.care, &self.value, blocks);
             }
-        } else if !self.exact.covers(self.len()) {
+        } else {
             let capacity = self.action.capacity();
-            self.exact.rebuild(
+            self.exact.ensure_covers(
                 self.condition_len,
                 self.words,
                 &self.care,
