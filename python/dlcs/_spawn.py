@@ -46,6 +46,11 @@ def unguarded_call_line() -> int | None:
     script = getattr(main, "__file__", None)
     if not script or not str(script).endswith(".py"):
         return None
+    spec = getattr(main, "__spec__", None)
+    if spec is not None and (spec.name == "__main__" or str(spec.name).endswith(".__main__")):
+        # `python -m package`, a directory or a zip: multiprocessing does not run a __main__.py
+        # again in its workers (multiprocessing.spawn._fixup_main_from_name).
+        return None
     script = str(Path(script).resolve())
     frame: types.FrameType | None = sys._getframe(1)
     top = None
