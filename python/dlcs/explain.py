@@ -248,7 +248,44 @@ def explain(path: str, config: Any = None, preset: str = "default") -> FieldDoc:
     from .config import ExperimentConfig
 
     cfg = config if config is not None else ExperimentConfig.preset(preset)
-    return _explain(json.loads(cfg.to_json()), path)
+    data = json.loads(cfg.to_json())
+    try:
+        return _explain(data, path)
+    except _core.ConfigError:
+        # A field of another kind of a tagged section (`...selection.tau` while the preset's
+        # selection is a roulette): explained in a config that takes that kind.
+        found = _with_kind(data, path.strip().strip("."))
+        if found is None:
+            raise
+        other, kind = found
+        doc = _explain(other, path)
+        doc.meaning = f"(with {kind}, not this preset's kind) {doc.meaning}"
+        return doc
+
+
+def _with_kind(data: dict[str, Any], path: str) -> tuple[dict[str, Any], str] | None:
+    """``data`` with the innermost tagged section on ``path`` switched to the kind that has the
+    next field of ``path``, filled by the Rust core; None if no kind has it."""
+    parts = path.split(".")
+    for cut in range(len(parts) - 1, 0, -1):
+        section, name = ".".join(parts[:cut]), parts[cut]
+        try:
+            prop, value, _, _ = _walk(data, section)
+        except _core.ConfigError:
+            continue
+        objects = [a for a in _alternatives(_non_null(prop)) if "properties" in a]
+        tag = _tag(objects)
+        if tag is None:
+            continue
+        for variant in objects:
+            if name in variant["properties"] and name != tag:
+                kind = variant["properties"][tag]["const"]
+                try:
+                    filled = json.loads(_core.normalise_config_json(json.dumps(_set(data, section, {tag: kind}))))
+                except ValueError:
+                    continue
+                return filled, f'{section}.{tag} = "{kind}"'
+    return None
 
 
 def _explain(data: dict[str, Any], path: str) -> FieldDoc:

@@ -223,3 +223,12 @@ def test_config_fields_carry_their_meaning_where_editors_and_the_api_reference_l
             docs[field.target.id] = after.value.value
     assert "learning rate" in docs["beta"] and "accuracy" in docs["alpha"], docs
     assert len(docs) >= 20
+
+
+def test_config_explain_reaches_the_fields_of_other_kinds(capsys: pytest.CaptureFixture[str]) -> None:
+    # The default's XCS selection is a roulette; tau belongs to the tournament kind.
+    assert main(["config", "explain", "lcs.l1.algorithm.selection.tau"]) == 0
+    out = capsys.readouterr().out
+    assert 'selection.kind = "tournament"' in out and "default: 0.4" in out and "(0, 1]" in out
+    assert main(["config", "explain", "lcs.l1.algorithm.selection.taux"]) == 2
+    assert "has no field 'taux'" in capsys.readouterr().err
