@@ -146,5 +146,35 @@ fn bandwidth(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, match_and_bid, scs_step, bandwidth);
+/// The match scan alone (issue 24's AVX2 target): 10,000 conditions of 64 positions, P#_init 0.2,
+/// the store's match set of a message in classifiers per second. The scan is compiled for the
+/// baseline and for AVX2 and chosen at run time (docs/DECISIONS.md SP7): run on a CPU with AVX2
+/// it measures the AVX2 path.
+fn match_scan(c: &mut Criterion) {
+    let mut group = c.benchmark_group("match_scan");
+    group.warm_up_time(std::time::Duration::from_millis(300));
+    group.measurement_time(std::time::Duration::from_secs(2));
+    let (len, n) = (64usize, 10_000usize);
+    let config = LcsConfig {
+        condition_len: len,
+        action_len: 4,
+        population: n,
+        ..LcsConfig::scs()
+    };
+    let lcs = ClassifierSystem::new(config, 1).unwrap();
+    let msgs = messages(len, 64);
+    let mut out = Vec::with_capacity(n);
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function("len64_n10000", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 63;
+            lcs.store().match_into(black_box(&msgs[i]), &mut out);
+            black_box(out.len())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, match_and_bid, scs_step, bandwidth, match_scan);
 criterion_main!(benches);

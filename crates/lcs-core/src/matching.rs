@@ -143,7 +143,10 @@ fn match_multi_word(
 }
 
 /// Fast path for conditions of <= 64 positions: a branch-free match bit per classifier, 64 at a
-/// time, then only the set bits are visited (match sets are usually small).
+/// time, then only the set bits are visited (match sets are usually small). Compiled twice, for
+/// the baseline target and for AVX2, chosen once at run time (`multiversion`): where the CPU has
+/// AVX2, pass 1 runs four rows per instruction instead of two; the same code, the same rows.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn match_single_word(care: &[u64], value: &[u64], m: u64, out: &mut Vec<u32>) {
     const LANES: usize = 64;
     let mut base = 0u32;
