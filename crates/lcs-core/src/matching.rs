@@ -143,7 +143,10 @@ fn match_multi_word(
 }
 
 /// Fast path for conditions of <= 64 positions: a branch-free match bit per classifier, 64 at a
-/// time, then only the set bits are visited (match sets are usually small).
+/// time, then only the set bits are visited (match sets are usually small). Compiled twice, for
+/// the baseline target and for AVX2, chosen once at run time (`multiversion`): where the CPU has
+/// AVX2, pass 1 runs four rows per instruction instead of two; the same code, the same rows.
+#[multiversion::multiversion(targets("x86_64+avx2"))]
 fn match_single_word(care: &[u64], value: &[u64], m: u64, out: &mut Vec<u32>) {
     const LANES: usize = 64;
     let mut base = 0u32;
@@ -265,17 +268,38 @@ impl ExactIndex {
         self.general.clear();
         self.general_at.clear();
         self.rows = 0;
-        for i in 0..rows {
-            self.rows += 1;
-            self.next.push(NONE);
-            self.general_at.push(NONE);
-            self.link(
-                len,
-                i,
-                &care[i * words..(i + 1) * words],
-                &value[i * words..(i + 1) * words],
-            );
+        for _ in 0..rows {
+            self.append(len, words, care, value);
         }
+    }
+
+    /// Build the index for the owner's `care.len() / words` rows unless it covers them (first
+    /// step, after deserialization): the one place both owners rebuild from.
+    pub(crate) fn ensure_covers(
+        &mut self,
+        len: usize,
+        words: usize,
+        care: &[u64],
+        value: &[u64],
+        capacity: usize,
+    ) {
+        if !self.covers(care.len() / words) {
+            self.rebuild(len, words, care, value, capacity);
+        }
+    }
+
+    /// Link row `rows` (present in `care` / `value`) as a new last row.
+    fn append(&mut self, len: usize, words: usize, care: &[u64], value: &[u64]) {
+        let i = self.rows;
+        self.rows += 1;
+        self.next.push(NONE);
+        self.general_at.push(NONE);
+        self.link(
+            len,
+            i,
+            &care[i * words..(i + 1) * words],
+            &value[i * words..(i + 1) * words],
+        );
     }
 
     /// Append row `rows` (the owner pushed it); rebuilds when the buckets would fill beyond
@@ -286,15 +310,7 @@ impl ExactIndex {
             self.rebuild(len, words, care, value, 2 * (i + 1));
             return;
         }
-        self.rows += 1;
-        self.next.push(NONE);
-        self.general_at.push(NONE);
-        self.link(
-            len,
-            i,
-            &care[i * words..(i + 1) * words],
-            &value[i * words..(i + 1) * words],
-        );
+        self.append(len, words, care, value);
     }
 
     /// Put row `i` (not linked) into its chain, in row order, or into the general list.
