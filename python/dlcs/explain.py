@@ -280,12 +280,19 @@ def _with_kind(data: dict[str, Any], path: str) -> tuple[dict[str, Any], str] | 
         for variant in objects:
             if name in variant["properties"] and name != tag:
                 kind = variant["properties"][tag]["const"]
-                try:
-                    filled = json.loads(_core.normalise_config_json(json.dumps(_set(data, section, {tag: kind}))))
-                except ValueError:
-                    continue
-                return filled, f'{section}.{tag} = "{kind}"'
+                filled = _taking_kind(data, section, tag, kind)
+                if filled is not None:
+                    return filled, f'{section}.{tag} = "{kind}"'
     return None
+
+
+def _taking_kind(data: dict[str, Any], section: str, tag: str, kind: str) -> dict[str, Any] | None:
+    """``data`` with ``section`` set to ``{tag: kind}`` alone and filled by the Rust core (its
+    defaults for that kind); None if the kind has required fields or is refused there."""
+    try:
+        return dict(json.loads(_core.normalise_config_json(json.dumps(_set(data, section, {tag: kind})))))
+    except ValueError:
+        return None
 
 
 def _explain(data: dict[str, Any], path: str) -> FieldDoc:
@@ -372,11 +379,7 @@ def other_kinds(config: Any = None, preset: str = "default") -> Iterator[OtherKi
                 continue
             seen.add((generic, kind))
             names = [k for k, v in variant.get("properties", {}).items() if "const" not in v]
-            trial = _set(data, path, {tag: kind})
-            try:
-                filled = json.loads(_core.normalise_config_json(json.dumps(trial)))
-            except ValueError:
-                filled = None
+            filled = _taking_kind(data, path, tag, kind)
             docs: list[FieldDoc] = []
             for name in names:
                 sub = variant["properties"][name]
