@@ -372,7 +372,7 @@ impl ExperimentConfig {
         l1.initial_strength = 12.0;
         l1.tax.bid_tax = 0.0;
         l1.auction.bid_sigma = 0.0;
-        l1.ga.trigger = GaTrigger::Never;
+        l1.ga.trigger = GaTrigger::Never {};
         if let Covering::MultiAction { k, p_dont_care, .. } = &mut l1.covering {
             *k = Some(16);
             *p_dont_care = 0.0;
@@ -421,7 +421,7 @@ impl ExperimentConfig {
                     },
                     other => other,
                 };
-                c.ga.trigger = GaTrigger::Never;
+                c.ga.trigger = GaTrigger::Never {};
                 c.auction.bid_sigma = 0.0;
             }
             c
@@ -517,6 +517,7 @@ impl ExperimentConfig {
     fn from_value(mut value: Value, format: &'static str) -> Result<Self, Error> {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
+        let given = value.clone();
         merge(&mut merged, value);
         // `environment` is replaced wholesale when its kind changes (`merge`), so a partial
         // `environment.lcs` would meet lcs-core's defaults instead of the environment's XCS:
@@ -528,10 +529,16 @@ impl ExperimentConfig {
             *lcs = base;
         }
         // The path names the field of a wrong type or an unknown key (`lcs.l1.population`).
+        // Every kind-tagged section refuses keys its kind does not have, the parameterless
+        // kinds too (`{kind = "standard", kapa_b = 3}`; docs/DECISIONS.md R2).
+        let base = merged.clone();
         let mut config: ExperimentConfig =
             lcs_core::field_path::deserialize(merged).map_err(|(path, e)| Error::Parse {
                 format,
-                message: format!("field '{path}': {e}"),
+                message: format!(
+                    "field '{path}': {e}{}",
+                    kept_kind_hint(&given, &base, &path, &e)
+                ),
             })?;
         // The slots' shapes are the task's message and output widths. A width some sensor
         // profile gives the slot is refitted (a complete config written under one profile stays
@@ -672,6 +679,39 @@ fn take_preset(value: &mut Value) -> Result<Preset, Error> {
     })
 }
 
+/// For a key refused in a kind-tagged section whose `kind` the text did not give (a TOML
+/// `[lcs.l1.tax.rule]` holding only `kapa_b = 3.0`): which kind the section kept from the base,
+/// so that the error says why the key does not belong there. Empty otherwise.
+fn kept_kind_hint(given: &Value, base: &Value, path: &str, message: &str) -> String {
+    if !message.contains("unknown field") {
+        return String::new();
+    }
+    // The path names the refused key (`lcs.l1.tax.rule.kapa_b`) or its section; the deepest
+    // section on it that has a `kind` in the base but none in the text is the one meant.
+    let (mut g, mut b) = (Some(given), Some(base));
+    let mut kept = None;
+    for key in path.split('.') {
+        if let (Some(Value::Object(go)), Some(Value::String(kind))) =
+            (g, b.and_then(|b| b.get("kind")))
+        {
+            kept = (!go.contains_key("kind")).then(|| kind.clone());
+        }
+        (g, b) = (g.and_then(|v| v.get(key)), b.and_then(|v| v.get(key)));
+    }
+    if let (Some(Value::Object(go)), Some(Value::String(kind))) =
+        (g, b.and_then(|b| b.get("kind")))
+    {
+        kept = (!go.contains_key("kind")).then(|| kind.clone());
+    }
+    match kept {
+        Some(kind) => format!(
+            " (the text gives no `kind` here, so the section keeps the base config's \
+             kind \"{kind}\"; name the kind the field belongs to)"
+        ),
+        None => String::new(),
+    }
+}
+
 /// Deep-merge `over` into `base` (kind-tagged objects whose kind changes are replaced
 /// wholesale): lcs-core's, the one merge of config texts.
 pub use lcs_core::config::merge;
@@ -799,6 +839,100 @@ mod tests {
         assert!(e.to_string().contains("p_dagner"), "{e}");
         let e = ExperimentConfig::from_toml_str("[recordin]\nwindow = 3").unwrap_err();
         assert!(e.to_string().contains("recordin"), "{e}");
+    }
+
+    /// A key beside a parameterless kind, with and without `kind` in the text, is refused by
+    /// name in JSON and TOML (issue 21; docs/DECISIONS.md R2).
+    #[test]
+    fn keys_beside_a_parameterless_kind_are_refused() {
+        for text in [
+            r#"{"lcs": {"l1": {"tax": {"rule": {"kind": "standard", "kapa_b": 3.0}}}}}"#,
+            r#"{"preset": "thesis", "lcs": {"l1": {"tax": {"rule": {"kapa_b": 3.0}}}}}"#,
+        ] {
+            let e = ExperimentConfig::from_json_str(text).unwrap_err().to_string();
+            assert!(e.contains("field 'lcs.l1.tax.rule.kapa_b'"), "{e}");
+            assert!(e.contains("unknown field `kapa_b`"), "{e}");
+        }
+        let e = ExperimentConfig::from_toml_str("[lcs.l1.tax.rule]\nkapa_b = 3.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("field 'lcs.l1.tax.rule.kapa_b': unknown field `kapa_b`")
+                && e.contains("keeps the base config's kind \"standard\""),
+            "{e}"
+        );
+        let e = ExperimentConfig::from_toml_str(
+            "[lcs.l1.tax.rule]\nkind = \"standard\"\nkapa_b = 3.0\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("unknown field `kapa_b`"), "{e}");
+        assert!(!e.contains("keeps the base"), "kind given: {e}");
+        // Every parameterless kind of every tagged section, and the kinds with parameters.
+        for (section, kind) in [
+            ("auction.rule", "standard"),
+            ("auction.rule", "specificity"),
+            ("auction.rule", "necessity"),
+            ("auction.selection", "max"),
+            ("payment.rule", "gated"),
+            ("covering", "none"),
+            ("covering", "cover_effector"),
+            ("ga.trigger", "never"),
+            ("ga.scope", "match_set"),
+            ("ga.crossover", "uniform"),
+            ("ga.child_strength", "population_mean"),
+            ("oscillation", "off"),
+            ("tax.rule", "enhanced"),
+            ("ga.trigger", "period"),
+        ] {
+            let mut v = serde_json::json!({"kind": kind, "typo": 1});
+            for key in section.rsplit('.') {
+                v = serde_json::json!({ key: v });
+            }
+            let text = serde_json::json!({"preset": "thesis", "lcs": {"l2": v}}).to_string();
+            let e = ExperimentConfig::from_json_str(&text).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("field 'lcs.l2.{section}.typo'")) && e.contains("`typo`"),
+                "{section} {kind}: {e}"
+            );
+        }
+        let e = ExperimentConfig::from_json_str(
+            r#"{"schedule": {"worlds": {"kind": "fixed", "per": "run"}}}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("schedule.worlds") && e.contains("`per`"), "{e}");
+        for (algorithm, fields) in [
+            (r#"{"kind": "strength", "beta": 0.2}"#, "beta"),
+            (r#"{"kind": "xcs", "bid_tax": 0.5}"#, "bid_tax"),
+            (r#"{"kind": "xcs", "selection": {"kind": "roulette", "tau": 0.4}}"#, "tau"),
+        ] {
+            let text = format!(r#"{{"lcs": {{"c1": {{"algorithm": {algorithm}}}}}}}"#);
+            let e = ExperimentConfig::from_json_str(&text).unwrap_err().to_string();
+            assert!(
+                e.contains("field 'lcs.c1.algorithm") && e.contains(&format!("`{fields}`")),
+                "{e}"
+            );
+        }
+    }
+
+    /// The parameterless kinds still read and write as `{"kind": "..."}` alone.
+    #[test]
+    fn parameterless_kinds_keep_their_text() {
+        let c = ExperimentConfig::thesis();
+        let v: Value = serde_json::from_str(&c.to_json()).unwrap();
+        assert_eq!(
+            v["lcs"]["l1"]["tax"]["rule"],
+            serde_json::json!({"kind": "standard"})
+        );
+        assert_eq!(
+            v["lcs"]["l1"]["covering"],
+            serde_json::json!({"kind": "none"})
+        );
+        assert_eq!(
+            v["lcs"]["l1"]["algorithm"],
+            serde_json::json!({"kind": "strength"})
+        );
     }
 
     #[test]

@@ -220,12 +220,13 @@ pub enum WorldsPer {
 
 /// The layouts the training phases run in (docs/DECISIONS.md W5). The test phase C always runs
 /// in `world.layout`, the world the config names; `dlcs test` adds held-out ones.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+// `Fixed {}`, not `Fixed`: a struct variant, so that `deny_unknown_fields` refuses a key beside
+// it (docs/DECISIONS.md R2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrainingWorlds {
     /// `world.layout` in every phase (the thesis's).
-    #[default]
-    Fixed,
+    Fixed {},
     /// Layouts drawn by `sim2d::generate` from the run's seed (stream 7), for the run's robot
     /// and object bodies; each solvable, and with blocked and unblocked avoid trials where a
     /// phase needs them.
@@ -236,6 +237,12 @@ pub enum TrainingWorlds {
         #[serde(default)]
         generator: sim2d::GeneratorConfig,
     },
+}
+
+impl Default for TrainingWorlds {
+    fn default() -> Self {
+        TrainingWorlds::Fixed {}
+    }
 }
 
 /// The seed stream of the generated training worlds (beside the LCSs' 0-4, the world's 5 and
@@ -362,7 +369,7 @@ impl Default for ScheduleConfig {
             b_low_learning: false,
             test_learning: false,
             only: Vec::new(),
-            worlds: TrainingWorlds::Fixed,
+            worlds: TrainingWorlds::Fixed {},
         }
     }
 }

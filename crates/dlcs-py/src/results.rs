@@ -67,8 +67,14 @@ pub fn xcs_rules_dict<'py>(
     let ucol = |f: fn(&lcs_core::xcs::XcsRule) -> u64| rules.iter().map(f).collect::<Vec<_>>();
     d.set_item("numerosity", ucol(|r| r.numerosity as u64).into_pyarray(py))?;
     d.set_item("experience", ucol(|r| r.experience).into_pyarray(py))?;
-    d.set_item("action_set_size", col(|r| r.action_set_size).into_pyarray(py))?;
+    d.set_item(
+        "action_set_size",
+        col(|r| r.action_set_size).into_pyarray(py),
+    )?;
     d.set_item("time_stamp", ucol(|r| r.time_stamp).into_pyarray(py))?;
-    d.set_item("specificity", ucol(|r| r.specificity as u64).into_pyarray(py))?;
+    d.set_item(
+        "specificity",
+        ucol(|r| r.specificity as u64).into_pyarray(py),
+    )?;
     Ok(d)
 }

@@ -56,7 +56,11 @@ pub fn run_traced(exp: &mut Experiment, stop: &dyn Fn() -> bool) -> SteadyStateT
         let before = exp.controller().counters()[id.index()].ga_calls;
         exp.run(1);
         let after = exp.controller().counters()[id.index()].ga_calls;
-        let ss = exp.controller().slot(id).strength_system().and_then(|cs| cs.steady_state());
+        let ss = exp
+            .controller()
+            .slot(id)
+            .strength_system()
+            .and_then(|cs| cs.steady_state());
         tr.lcs.push(id.name());
         tr.phase.push(phase);
         tr.t.push(t);

@@ -25,14 +25,13 @@ use crate::rng::{Rng, gaussian, standard_normal};
 use crate::store::ClassifierStore;
 
 /// How bids and effective bids are formed, the winner chosen and the payment set.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AuctionRule {
     /// SCS: linear specificity factor from `bid1..ebid2`, absolute Gaussian noise.
-    #[default]
-    Standard,
+    Standard {},
     /// DH-A: the SCS specificity-dependent bid and effective bid (0.25 + 0.75·spec/ℓ).
-    Specificity,
+    Specificity {},
     /// DH-B (CFS-C EBRPow): B_i = cbid·S_i; EB_i = B_i·max(spec_i/ℓ, br_min)^power + noise.
     EffectiveBidBias {
         #[serde(default = "default_power")]
@@ -42,7 +41,7 @@ pub enum AuctionRule {
     },
     /// DH-C (Goldberg's necessity auction): DH-A bids; the winner pays min(B_w, B_second),
     /// B_second = the largest B among the other matched classifiers (its own B_w if alone).
-    Necessity,
+    Necessity {},
     /// DH-D (variance-sensitive bidding): DH-A bids; EB_i = B_i + N(0, beta_sigma·√Var_i) with
     /// Var_i ← (1 − beta_v)·Var_i + beta_v·(payoff − B_i)² after each win.
     VarianceSensitive {
@@ -65,6 +64,12 @@ pub enum AuctionRule {
         #[serde(default = "default_reward_ratio")]
         reward_ratio: f64,
     },
+}
+
+impl Default for AuctionRule {
+    fn default() -> Self {
+        AuctionRule::Standard {}
+    }
 }
 
 fn default_power() -> f64 {
@@ -142,12 +147,11 @@ impl AuctionRule {
 }
 
 /// How the winner is drawn among the bidders with EB_i > 0.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Selection {
     /// SCS: the largest effective bid wins; ties -> lowest index (DESIGN B9).
-    #[default]
-    Max,
+    Max {},
     /// Bid-proportional (roulette) firing: P(i) ∝ max(EB_i, 0)^power over the match set
     /// (CFS-C BidPow; power 1 = Holland's proportional rule, larger powers approach `max`).
     Roulette {
@@ -168,6 +172,12 @@ pub enum Selection {
         #[serde(default)]
         power: Option<f64>,
     },
+}
+
+impl Default for Selection {
+    fn default() -> Self {
+        Selection::Max {}
+    }
 }
 
 fn default_roulette_power() -> f64 {
@@ -212,15 +222,15 @@ impl Default for AuctionConfig {
     /// SCS `perfect.dta` (B22): cbid 0.1, bidsigma 0.075, no specificity dependence.
     fn default() -> Self {
         AuctionConfig {
-            rule: AuctionRule::Standard,
+            rule: AuctionRule::Standard {},
             cbid: 0.1,
             bid_sigma: 0.075,
             bid1: 1.0,
             bid2: 0.0,
             ebid1: 1.0,
             ebid2: 0.0,
-            selection: Selection::Max,
-            frozen_selection: Selection::Max,
+            selection: Selection::Max {},
+            frozen_selection: Selection::Max {},
         }
     }
 }
@@ -338,7 +348,7 @@ impl AuctionConfig {
             (bid, bid)
         };
         match self.rule {
-            AuctionRule::Standard => {
+            AuctionRule::Standard {} => {
                 let (b1, b2, e1, e2) = (self.bid1, self.bid2, self.ebid1, self.ebid2);
                 let price = move |k: usize| {
                     let spec = f64::from(cols.specificity[k]);
@@ -348,7 +358,7 @@ impl AuctionConfig {
                 };
                 round.select::<false, false>(price, move |_| bid_sigma)
             }
-            AuctionRule::Specificity => {
+            AuctionRule::Specificity {} => {
                 round.select::<false, false>(dh_a_price, move |_| bid_sigma)
             }
             AuctionRule::EffectiveBidBias { power, br_min } => {
@@ -359,7 +369,9 @@ impl AuctionConfig {
                 };
                 round.select::<false, false>(price, move |_| bid_sigma)
             }
-            AuctionRule::Necessity => round.select::<false, true>(dh_a_price, move |_| bid_sigma),
+            AuctionRule::Necessity {} => {
+                round.select::<false, true>(dh_a_price, move |_| bid_sigma)
+            }
             AuctionRule::VarianceSensitive { beta_sigma, .. } => round
                 .select::<false, false>(dh_a_price, move |k| beta_sigma * cols.variance[k].sqrt()),
             AuctionRule::SubsetPriority { theta, .. } => {
@@ -404,7 +416,7 @@ impl Round<'_> {
         sigma: impl Fn(usize) -> f64,
     ) -> Option<Outcome> {
         let (best, (top_b, top_k, second_b)) = match self.selection {
-            Selection::Max => self.bid_loop::<FILTER, NECESSITY, false>(0.0, &price, &sigma),
+            Selection::Max {} => self.bid_loop::<FILTER, NECESSITY, false>(0.0, &price, &sigma),
             Selection::Roulette { power } => {
                 self.bid_loop::<FILTER, NECESSITY, true>(power, &price, &sigma)
             }
@@ -797,7 +809,7 @@ mod tests {
 
     #[test]
     fn reused_scratch_draws_exactly_what_a_fresh_one_draws() {
-        let system = lcs(Selection::roulette(), Selection::Max);
+        let system = lcs(Selection::roulette(), Selection::Max {});
         let config = AuctionConfig {
             selection: Selection::Roulette { power: 2.0 },
             ..system.config().auction
@@ -819,7 +831,7 @@ mod tests {
     #[test]
     fn frozen_roulette_fires_in_proportion_to_bid_to_the_power() {
         for power in [1.0, 2.0] {
-            let mut lcs = lcs(Selection::Max, Selection::Roulette { power });
+            let mut lcs = lcs(Selection::Max {}, Selection::Roulette { power });
             lcs.set_learning(false);
             let mut counts = [0usize; 6];
             for _ in 0..DRAWS {
@@ -845,7 +857,7 @@ mod tests {
     #[test]
     fn other_powers_use_powf_and_overflow_falls_back_to_the_argmax() {
         // Power 3 (the powf path): P(i) ∝ S_i^3.
-        let mut lcs3 = lcs(Selection::Max, Selection::Roulette { power: 3.0 });
+        let mut lcs3 = lcs(Selection::Max {}, Selection::Roulette { power: 3.0 });
         lcs3.set_learning(false);
         let mut counts = [0usize; 6];
         for _ in 0..DRAWS {
@@ -857,7 +869,7 @@ mod tests {
         assert!(chi2 < CHI2_3_999, "power 3: χ² {chi2} for {counts:?}");
         assert!(chi_square(&counts, 2.0) > 10.0 * CHI2_3_999, "{counts:?}");
         // EB up to 8: 8^400 overflows, so the draw is the argmax, the strongest rule.
-        let mut huge = lcs(Selection::Max, Selection::Roulette { power: 400.0 });
+        let mut huge = lcs(Selection::Max {}, Selection::Roulette { power: 400.0 });
         huge.set_learning(false);
         for _ in 0..50 {
             huge.step(&[0b11]);
@@ -869,7 +881,7 @@ mod tests {
     #[test]
     fn learning_roulette_uses_the_effective_bids() {
         // Without noise EB_i = B_i = 0.1·S_i, so P(i) ∝ S_i^power exactly.
-        let mut system = lcs(Selection::Roulette { power: 2.0 }, Selection::Max);
+        let mut system = lcs(Selection::Roulette { power: 2.0 }, Selection::Max {});
         let mut config = system.config().auction;
         config.bid_sigma = 0.0;
         // One frozen step only to get M (a learning one would tax and floor the strengths).
@@ -896,7 +908,7 @@ mod tests {
 
     #[test]
     fn max_is_the_scs_argmax_with_exactly_its_noise_draws() {
-        let system = lcs(Selection::Max, Selection::Max);
+        let system = lcs(Selection::Max {}, Selection::Max {});
         let config = system.config().auction;
         let match_set: Vec<u32> = vec![0, 1, 2, 3, 5];
         let mut store = system.store().clone();
@@ -946,12 +958,12 @@ mod tests {
         let c = LcsConfig::from_json("{}").unwrap();
         assert_eq!(
             (c.auction.selection, c.auction.frozen_selection),
-            (Selection::Max, Selection::RewardRate { power: None })
+            (Selection::Max {}, Selection::RewardRate { power: None })
         );
         let scs = LcsConfig::scs().auction;
         assert_eq!(
             (scs.selection, scs.frozen_selection),
-            (Selection::Max, Selection::Max)
+            (Selection::Max {}, Selection::Max {})
         );
         let c = LcsConfig::from_json(
             r#"{"auction": {"frozen_selection": {"kind": "reward_rate", "power": 3}}}"#,

@@ -17,14 +17,19 @@ use serde::{Deserialize, Serialize};
 use crate::ledger::Ledger;
 
 /// Payment rule.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PaymentRule {
     /// SCS / Holland: pass the bid on whenever `bucket_brigade` is on.
-    #[default]
-    Standard,
+    Standard {},
     /// B12: pass it on only to an old winner whose last reinforcement was > 0.
-    Gated,
+    Gated {},
+}
+
+impl Default for PaymentRule {
+    fn default() -> Self {
+        PaymentRule::Standard {}
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -41,7 +46,7 @@ pub struct PaymentConfig {
 impl Default for PaymentConfig {
     fn default() -> Self {
         PaymentConfig {
-            rule: PaymentRule::Standard,
+            rule: PaymentRule::Standard {},
             bucket_brigade: true,
             across_problems: true,
         }
@@ -68,8 +73,8 @@ impl PaymentConfig {
         let paid = old_winner.filter(|&o| {
             self.bucket_brigade
                 && match self.rule {
-                    PaymentRule::Standard => true,
-                    PaymentRule::Gated => last_sign[o] > 0,
+                    PaymentRule::Standard {} => true,
+                    PaymentRule::Gated {} => last_sign[o] > 0,
                 }
         });
         if let Some(o) = paid {

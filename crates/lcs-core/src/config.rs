@@ -19,12 +19,17 @@ use crate::xcs::XcsConfig;
 /// the other fields) or XCS, whose parameters all live in the variant
 /// (`{ kind = "xcs", beta = 0.2, ... }`; the shared fields condition_len, action_len, population
 /// = N, p_general = P# and initial_rules apply to both).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Algorithm {
-    #[default]
-    Strength,
+    Strength {},
     Xcs(XcsConfig),
+}
+
+impl Default for Algorithm {
+    fn default() -> Self {
+        Algorithm::Strength {}
+    }
 }
 
 impl Algorithm {
@@ -99,8 +104,8 @@ impl Default for LcsConfig {
             },
             ga: GaConfig {
                 trigger: GaTrigger::Period { period: 1_000 },
-                scope: GaScope::MatchSetParents,
-                crossover: Crossover::TwoPoint,
+                scope: GaScope::MatchSetParents {},
+                crossover: Crossover::TwoPoint {},
                 child_strength: ChildStrength::Fraction { fraction: 0.5 },
                 ..scs.ga
             },
@@ -120,46 +125,46 @@ impl LcsConfig {
         LcsConfig {
             condition_len: 4,
             action_len: 4,
-            algorithm: Algorithm::Strength,
+            algorithm: Algorithm::Strength {},
             population: 100,
             p_general: 0.2,
             initial_strength: 10.0,
             strength_min: 0.1,
             initial_rules: Vec::new(),
             auction: AuctionConfig {
-                rule: AuctionRule::Standard,
+                rule: AuctionRule::Standard {},
                 cbid: 0.1,
                 bid_sigma: 0.075,
                 bid1: 1.0,
                 bid2: 0.0,
                 ebid1: 1.0,
                 ebid2: 0.0,
-                selection: Selection::Max,
-                frozen_selection: Selection::Max,
+                selection: Selection::Max {},
+                frozen_selection: Selection::Max {},
             },
             tax: TaxConfig {
-                rule: TaxRule::Standard,
+                rule: TaxRule::Standard {},
                 bid_tax: 0.01,
                 life_tax: 0.001,
             },
             payment: PaymentConfig {
-                rule: crate::bucket_brigade::PaymentRule::Standard,
+                rule: crate::bucket_brigade::PaymentRule::Standard {},
                 bucket_brigade: true,
                 across_problems: true,
             },
-            covering: Covering::None,
+            covering: Covering::None {},
             ga: GaConfig {
                 trigger: GaTrigger::Period { period: 100 },
-                scope: crate::ga::GaScope::Population,
-                crossover: crate::ga::Crossover::ScsSites,
-                child_strength: crate::ga::ChildStrength::ParentsMean,
+                scope: crate::ga::GaScope::Population {},
+                crossover: crate::ga::Crossover::ScsSites {},
+                child_strength: crate::ga::ChildStrength::ParentsMean {},
                 proportion_select: 0.2,
                 p_mut: 0.02,
                 p_cross: 1.0,
                 crowding_factor: 3,
                 crowding_subpop: 3,
             },
-            oscillation: Oscillation::Off,
+            oscillation: Oscillation::Off {},
         }
     }
 }
@@ -181,7 +186,7 @@ impl LcsConfig {
         let words = (self.condition_len as u128).div_ceil(64);
         let history = match self.oscillation {
             Oscillation::Mutespec { window, .. } => window as u128 * (8 * words + 1),
-            Oscillation::Off => 0,
+            Oscillation::Off {} => 0,
         };
         let row = 16 * words + ROW_BYTES as u128 + history;
         u64::try_from(row.saturating_mul(self.population as u128)).unwrap_or(u64::MAX)
@@ -435,7 +440,9 @@ impl LcsConfig {
 impl LcsConfig {
     fn validate_auction_rule(&self) -> Result<(), Error> {
         match self.auction.rule {
-            AuctionRule::Standard | AuctionRule::Specificity | AuctionRule::Necessity => Ok(()),
+            AuctionRule::Standard {} | AuctionRule::Specificity {} | AuctionRule::Necessity {} => {
+                Ok(())
+            }
             AuctionRule::EffectiveBidBias { power, br_min } => {
                 non_negative("auction.rule.power", power)?;
                 if !(br_min > 0.0 && br_min <= 1.0) {

@@ -25,12 +25,11 @@ use crate::ledger::Ledger;
 use crate::rng::Rng;
 use crate::store::{ClassifierStore, NewClassifier, Origin};
 
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Covering {
     /// SCS fallback: the previous winner re-emits its action and pays its stored bid.
-    #[default]
-    None,
+    None {},
     /// A (ZCS): the message with each position # with probability `p_dont_care`; random action.
     Random {
         /// Probability that a position of the new condition is #.
@@ -80,7 +79,13 @@ pub enum Covering {
         weak_match_of: WeakMatchOf,
     },
     /// CFS-C cover-effector on a punished win (ablation; see the module doc).
-    CoverEffector,
+    CoverEffector {},
+}
+
+impl Default for Covering {
+    fn default() -> Self {
+        Covering::None {}
+    }
 }
 
 /// What φ of the weak-match trigger multiplies: Σ_{i∈M} S_i < φ · reference.
@@ -124,7 +129,7 @@ impl Covering {
 
     /// Whether this strategy covers unmatched messages (approaches A-D).
     pub fn covers_no_match(&self) -> bool {
-        !matches!(self, Covering::None | Covering::CoverEffector)
+        !matches!(self, Covering::None {} | Covering::CoverEffector {})
     }
 
     /// φ of the optional ZCS-style trigger.
@@ -153,7 +158,7 @@ impl Covering {
                 weak_match_of,
                 ..
             } => weak_match_phi.map(|phi| (phi, weak_match_of)),
-            Covering::None | Covering::CoverEffector => None,
+            Covering::None {} | Covering::CoverEffector {} => None,
         }
     }
 
@@ -266,7 +271,7 @@ pub(crate) fn cover(covering: &Covering, ctx: &mut CoverCtx, message: &[u64]) {
     ctx.prepare();
     let strength = ctx.mean_strength();
     match *covering {
-        Covering::None | Covering::CoverEffector => {}
+        Covering::None {} | Covering::CoverEffector {} => {}
         Covering::Random { p_dont_care, .. } => {
             ctx.random_cover_condition(message, p_dont_care);
             let a = ctx.random_action();

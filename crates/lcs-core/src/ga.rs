@@ -27,7 +27,7 @@ use crate::store::{ClassifierStore, NewClassifier, Origin};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GaTrigger {
-    Never,
+    Never {},
     /// Every `period` learning cycles (SCS `gaperiod`).
     Period {
         period: u64,
@@ -80,59 +80,70 @@ fn ss_t_max() -> u64 {
 ///
 /// Every variant exchanges condition positions only; child 1 keeps parent 1's action and
 /// child 2 parent 2's, so what matters is which positions stay with their parent's action.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Crossover {
     /// SCS `crossover` in its storage order: site = rnd(1, ℓ); the integer bits below
     /// site − 1, the *rightmost* site − 1 symbols, stay with the parent's action. The leftmost
     /// symbol never does (LEARNING §7): for ℓ = 2, `0#:0` × `1#:1` gives `1#:0` and `0#:1` at
     /// every site.
-    #[default]
-    ScsSites,
+    ScsSites {},
     /// DESIGN B15 as written: site = rnd(1, ℓ); child 1 = parent 1's positions 1..site−1 (the
     /// *leftmost*, position 1 = leftmost) + parent 2's from the site on. The same draws as
     /// `scs_sites`, mirrored: the rightmost symbol never stays with its parent's action.
-    OnePoint,
+    OnePoint {},
     /// Two-point crossover (XCS, Butz & Wilson 2001): x, y uniform in 0..=ℓ, x ≤ y after a
     /// swap; positions x+1..=y are exchanged. Every position stays with its parent's action
     /// with probability ≥ 1/2 and the two ends alike.
-    TwoPoint,
+    TwoPoint {},
     /// Uniform crossover (Syswerda 1989): each position exchanged with probability 1/2.
-    Uniform,
+    Uniform {},
+}
+
+impl Default for Crossover {
+    fn default() -> Self {
+        Crossover::ScsSites {}
+    }
 }
 
 /// Strength of a GA child.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ChildStrength {
     /// SCS: the mean of the two parents' strengths.
-    #[default]
-    ParentsMean,
+    ParentsMean {},
     /// `fraction` · the parents' mean (XCS gives children a tenth of the parents' fitness, so
     /// that an untried child does not outbid proven rules at once).
     Fraction { fraction: f64 },
     /// The population's mean strength (CFS-C NwCfStrF = 1, as covering does).
-    PopulationMean,
+    PopulationMean {},
+}
+
+impl Default for ChildStrength {
+    fn default() -> Self {
+        ChildStrength::ParentsMean {}
+    }
 }
 
 /// Which classifiers the GA selects from and replaces.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GaScope {
     /// The whole population (SCS).
-    #[default]
-    Population,
+    Population {},
     /// The current match set (niche GA, DESIGN (g)).
-    MatchSet,
+    MatchSet {},
     /// Parents from the current match set, replacement by crowding over the whole population
     /// (XCS's niche GA, Wilson 1998: selection in the niche, deletion panmictic). Replacing
     /// within M deletes the niche's own good rule whenever M holds two or three members; here
     /// the weakest of the population go.
-    MatchSetParents,
+    MatchSetParents {},
+}
+
+impl Default for GaScope {
+    fn default() -> Self {
+        GaScope::Population {}
+    }
 }
 
 impl Default for GaTrigger {
@@ -178,7 +189,7 @@ impl GaTrigger {
     /// for the clock triggers; the steady-state triggers decide in their detector.
     pub fn fires(&self, learning_cycles: u64) -> bool {
         match *self {
-            GaTrigger::Never
+            GaTrigger::Never {}
             | GaTrigger::SteadyState { .. }
             | GaTrigger::SteadyStateAnalytic { .. } => false,
             GaTrigger::Period { period } => period > 0 && learning_cycles.is_multiple_of(period),
@@ -258,9 +269,9 @@ impl Default for GaConfig {
     fn default() -> Self {
         GaConfig {
             trigger: GaTrigger::default(),
-            scope: GaScope::Population,
-            crossover: Crossover::ScsSites,
-            child_strength: ChildStrength::ParentsMean,
+            scope: GaScope::Population {},
+            crossover: Crossover::ScsSites {},
+            child_strength: ChildStrength::ParentsMean {},
             proportion_select: 0.2,
             p_mut: 0.02,
             p_cross: 1.0,
@@ -308,12 +319,12 @@ impl GaConfig {
         let w = store.words;
         let len = store.condition_len;
         let pool = match self.scope {
-            GaScope::Population => None,
-            GaScope::MatchSet | GaScope::MatchSetParents => Some(match_set),
+            GaScope::Population {} => None,
+            GaScope::MatchSet {} | GaScope::MatchSetParents {} => Some(match_set),
         };
         let replace_pool = match self.scope {
-            GaScope::MatchSet => pool,
-            GaScope::Population | GaScope::MatchSetParents => None,
+            GaScope::MatchSet {} => pool,
+            GaScope::Population {} | GaScope::MatchSetParents {} => None,
         };
         let pairs = match pool {
             None => self.pairs(store.len()),
@@ -348,7 +359,7 @@ impl GaConfig {
                 stats.crossovers += 1;
             }
             match self.crossover {
-                Crossover::ScsSites | Crossover::OnePoint => {
+                Crossover::ScsSites {} | Crossover::OnePoint {} => {
                     let site = if crossing {
                         rng.random_range(1..=len)
                     } else {
@@ -356,14 +367,14 @@ impl GaConfig {
                     };
                     // Integer bit b is position ℓ − b: SCS keeps the bits below site − 1,
                     // B15 the positions below the site, the bits from ℓ − site + 1 up.
-                    let keep = if self.crossover == Crossover::ScsSites {
+                    let keep = if matches!(self.crossover, Crossover::ScsSites {}) {
                         (0, site - 1)
                     } else {
                         (len + 1 - site, len)
                     };
                     cross(store, mate1, mate2, |k| bit_range(k, keep), c1, v1, c2, v2);
                 }
-                Crossover::TwoPoint => {
+                Crossover::TwoPoint {} => {
                     let (x, y) = if crossing {
                         let (x, y) = (rng.random_range(0..=len), rng.random_range(0..=len));
                         (x.min(y), x.max(y))
@@ -374,7 +385,7 @@ impl GaConfig {
                     let swap = (len - y, len - x);
                     cross(store, mate1, mate2, |k| !bit_range(k, swap), c1, v1, c2, v2);
                 }
-                Crossover::Uniform => {
+                Crossover::Uniform {} => {
                     // One random word per condition word, in order; a set bit stays (the bits
                     // beyond ℓ are masked off by the store).
                     let mut uniform = |_k: usize| -> u64 {
@@ -395,9 +406,9 @@ impl GaConfig {
             let parents = 0.5 * (store.strength[mate1] + store.strength[mate2]);
             // A fraction of the parents' mean may fall below the floor S_min: raised to it.
             let inheritance = match self.child_strength {
-                ChildStrength::ParentsMean => parents,
+                ChildStrength::ParentsMean {} => parents,
                 ChildStrength::Fraction { fraction } => (fraction * parents).max(s_min),
-                ChildStrength::PopulationMean => store.total_strength() / store.len() as f64,
+                ChildStrength::PopulationMean {} => store.total_strength() / store.len() as f64,
             };
             for (c, v, a) in [(&*c1, &*v1, a1), (&*c2, &*v2, a2)] {
                 let mort = self.crowding(store, c, v, a, replace_pool, &[], protect, rng);

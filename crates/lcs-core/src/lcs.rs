@@ -76,7 +76,7 @@ impl Lcs {
     /// cycle, `initial_rules` and covering for XCS).
     pub fn new(config: LcsConfig, seed: u64) -> Result<Self, Error> {
         match config.algorithm {
-            Algorithm::Strength => ClassifierSystem::new(config, seed).map(Lcs::Strength),
+            Algorithm::Strength {} => ClassifierSystem::new(config, seed).map(Lcs::Strength),
             Algorithm::Xcs(_) => Xcs::new(config, seed).map(Lcs::Xcs),
         }
     }
@@ -85,7 +85,7 @@ impl Lcs {
     /// initial prediction).
     pub fn from_rules(config: LcsConfig, rules: &[&str], seed: u64) -> Result<Self, Error> {
         match config.algorithm {
-            Algorithm::Strength => {
+            Algorithm::Strength {} => {
                 ClassifierSystem::from_rules(config, rules, seed).map(Lcs::Strength)
             }
             Algorithm::Xcs(_) => Xcs::from_rules(config, rules, seed).map(Lcs::Xcs),

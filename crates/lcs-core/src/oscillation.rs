@@ -22,11 +22,10 @@ use crate::ledger::Ledger;
 use crate::rng::Rng;
 use crate::store::{ClassifierStore, NewClassifier, Origin};
 
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Oscillation {
-    #[default]
-    Off,
+    Off {},
     Mutespec {
         #[serde(default = "default_window")]
         window: usize,
@@ -37,6 +36,12 @@ pub enum Oscillation {
         #[serde(default)]
         repair: bool,
     },
+}
+
+impl Default for Oscillation {
+    fn default() -> Self {
+        Oscillation::Off {}
+    }
 }
 
 fn default_window() -> usize {
@@ -63,7 +68,7 @@ impl Oscillation {
     /// Slots of the win-history ring buffers (0 = none kept).
     pub fn history_window(&self) -> usize {
         match *self {
-            Oscillation::Off => 0,
+            Oscillation::Off {} => 0,
             Oscillation::Mutespec { window, .. } => window,
         }
     }

@@ -114,7 +114,7 @@ impl ClassifierSystem {
     /// strength S0).
     pub fn new(config: LcsConfig, seed: u64) -> Result<Self, Error> {
         config.validate()?;
-        if config.algorithm != crate::config::Algorithm::Strength {
+        if !matches!(config.algorithm, crate::config::Algorithm::Strength {}) {
             return Err(Error::config(
                 "algorithm.kind",
                 "\"xcs\"",
@@ -402,7 +402,7 @@ impl ClassifierSystem {
                 self.learn_from_win(w, reward, sign);
             }
         }
-        if self.config.covering == Covering::CoverEffector && reward < 0.0 {
+        if matches!(self.config.covering, Covering::CoverEffector {}) && reward < 0.0 {
             let t = self.counters.cycles;
             let mut ctx = CoverCtx {
                 store: &mut self.store,

@@ -15,12 +15,11 @@ use crate::ledger::Ledger;
 use crate::store::{ClassifierStore, NEVER};
 
 /// Which tax rule applies.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TaxRule {
     /// SCS: flat rates.
-    #[default]
-    Standard,
+    Standard {},
     /// B11: error-prone bidders and idle classifiers pay more.
     Enhanced {
         #[serde(default = "default_kappa_b")]
@@ -32,6 +31,12 @@ pub enum TaxRule {
         #[serde(default = "default_tau_idle")]
         tau_idle: f64,
     },
+}
+
+impl Default for TaxRule {
+    fn default() -> Self {
+        TaxRule::Standard {}
+    }
 }
 
 fn default_kappa_b() -> f64 {
@@ -72,7 +77,7 @@ pub struct TaxConfig {
 impl Default for TaxConfig {
     fn default() -> Self {
         TaxConfig {
-            rule: TaxRule::Standard,
+            rule: TaxRule::Standard {},
             bid_tax: 0.01,
             life_tax: 0.001,
         }
@@ -93,7 +98,7 @@ impl TaxConfig {
         ledger: &mut Ledger,
     ) {
         match self.rule {
-            TaxRule::Standard => {
+            TaxRule::Standard {} => {
                 self.standard(&mut store.strength, match_flag, match_set, s_min, ledger)
             }
             TaxRule::Enhanced {

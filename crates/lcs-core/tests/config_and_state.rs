@@ -28,10 +28,10 @@ fn scs_is_the_standard_system_of_b22() {
     // The options added since keep SCS's rule in `scs()` (and in the sub-configs' Defaults,
     // which fill fields a checkpoint's config lacks).
     assert!(c.payment.across_problems);
-    assert_eq!(c.ga.scope, GaScope::Population);
-    assert_eq!(c.ga.crossover, Crossover::ScsSites);
-    assert_eq!(c.ga.child_strength, ChildStrength::ParentsMean);
-    assert_eq!(c.covering, Covering::None);
+    assert_eq!(c.ga.scope, GaScope::Population {});
+    assert_eq!(c.ga.crossover, Crossover::ScsSites {});
+    assert_eq!(c.ga.child_strength, ChildStrength::ParentsMean {});
+    assert_eq!(c.covering, Covering::None {});
     assert_eq!(c.ga, GaConfig::default());
     assert_eq!(c.payment, PaymentConfig::default());
     c.validate().unwrap();
@@ -54,8 +54,8 @@ fn defaults_are_scs_with_the_measured_changes() {
         }
     );
     assert_eq!(c.ga.trigger, GaTrigger::Period { period: 1000 });
-    assert_eq!(c.ga.scope, GaScope::MatchSetParents);
-    assert_eq!(c.ga.crossover, Crossover::TwoPoint);
+    assert_eq!(c.ga.scope, GaScope::MatchSetParents {});
+    assert_eq!(c.ga.crossover, Crossover::TwoPoint {});
     assert_eq!(
         c.ga.child_strength,
         ChildStrength::Fraction { fraction: 0.5 }
@@ -66,7 +66,7 @@ fn defaults_are_scs_with_the_measured_changes() {
     );
     assert_eq!(
         AuctionConfig {
-            frozen_selection: Selection::Max,
+            frozen_selection: Selection::Max {},
             ..c.auction
         },
         scs.auction
@@ -110,7 +110,7 @@ fn partial_json_is_merged_over_the_defaults() {
     let c = LcsConfig::from_json(r#"{"covering": {"kind": "random"}}"#).unwrap();
     assert_eq!(c.covering, Covering::random());
     let c = LcsConfig::from_json(r#"{"ga": {"trigger": {"kind": "never"}}}"#).unwrap();
-    assert_eq!(c.ga.trigger, GaTrigger::Never);
+    assert_eq!(c.ga.trigger, GaTrigger::Never {});
     // Over SCS.
     let c = LcsConfig::from_json_over(r#"{"population": 7}"#, &LcsConfig::scs()).unwrap();
     assert_eq!(
@@ -228,7 +228,7 @@ fn json_reads_tagged_strategies_and_rejects_unknown_keys() {
         r#"{"ga": {"trigger": {"kind": "never"}}, "covering": {"kind": "none"}}"#,
     )
     .unwrap();
-    assert_eq!(c.ga.trigger, GaTrigger::Never);
+    assert_eq!(c.ga.trigger, GaTrigger::Never {});
     assert!(matches!(
         LcsConfig::from_json(r#"{"ga": {"p_mutt": 0.1}}"#),
         Err(Error::Json(_))
@@ -239,6 +239,17 @@ fn json_reads_tagged_strategies_and_rejects_unknown_keys() {
     ));
     let back = LcsConfig::from_json(&c.to_json()).unwrap();
     assert_eq!(back, c);
+    // A key beside a parameterless kind is refused too, with or without the kind in the text
+    // (the merge keeps the default's `standard`).
+    for text in [
+        r#"{"tax": {"rule": {"kind": "standard", "kapa_b": 3}}}"#,
+        r#"{"tax": {"rule": {"kapa_b": 3}}}"#,
+        r#"{"covering": {"kind": "none", "k": 3}}"#,
+        r#"{"algorithm": {"kind": "strength", "beta": 0.2}}"#,
+    ] {
+        let e = LcsConfig::from_json(text).unwrap_err().to_string();
+        assert!(e.contains("unknown field"), "{text}: {e}");
+    }
 }
 
 #[test]

@@ -19,7 +19,7 @@ fn config(len: usize, alen: usize, sigma: f64, bb: bool) -> LcsConfig {
             ..PaymentConfig::default()
         },
         ga: GaConfig {
-            trigger: GaTrigger::Never,
+            trigger: GaTrigger::Never {},
             ..GaConfig::default()
         },
         ..LcsConfig::scs()

@@ -26,7 +26,7 @@ fn quiet(len: usize, alen: usize) -> LcsConfig {
     c.tax.life_tax = 0.0;
     c.payment.bucket_brigade = false;
     c.ga = GaConfig {
-        trigger: GaTrigger::Never,
+        trigger: GaTrigger::Never {},
         ..GaConfig::default()
     };
     c
@@ -108,7 +108,7 @@ fn enhanced_tax_drains_error_prone_bidders_and_idle_classifiers_faster() {
     assert!(close(kept(2), 1.0 - 0.001 * (1.0 + 9.0 * 6.0 / 100.0)));
 
     // The standard rule taxes both bidders alike.
-    let (before, after, _, w, paid) = run(TaxRule::Standard);
+    let (before, after, _, w, paid) = run(TaxRule::Standard {});
     let kept = |i: usize| (after[i] + if i == w { paid } else { 0.0 }) / before[i];
     assert!(close(kept(0), kept(1)));
 }
@@ -156,7 +156,7 @@ fn the_gate_withholds_the_payment_after_a_punished_old_winner() {
         let paid = lcs.last().payment;
         (s0, after, lcs.store().strength(1), paid, *lcs.ledger())
     };
-    let (s0, after, s1, paid, ledger) = run(PaymentRule::Gated);
+    let (s0, after, s1, paid, ledger) = run(PaymentRule::Gated {});
     assert!(
         close(after, s0),
         "withheld: the punished old winner receives nothing"
@@ -169,7 +169,7 @@ fn the_gate_withholds_the_payment_after_a_punished_old_winner() {
     // Rule 1 (rewarded) was paid rule 0's bid: 10 − 1 + 1 + 0.1·8.
     assert!(close(s1, 10.0 + 0.1 * 8.0) && close(paid, 0.8));
 
-    let (s0, after, _, _, ledger) = run(PaymentRule::Standard);
+    let (s0, after, _, _, ledger) = run(PaymentRule::Standard {});
     assert!(close(after, s0 + 1.0), "ungated: the old winner is paid");
     assert_eq!(ledger.payments_out, 0.0);
 }
@@ -244,7 +244,7 @@ fn the_niche_ga_only_touches_match_set_members() {
             .collect();
         (m, touched, before, rows(&lcs), lcs.last_ga().pairs)
     };
-    let (m, touched, before, after, pairs) = run(GaScope::MatchSet);
+    let (m, touched, before, after, pairs) = run(GaScope::MatchSet {});
     assert_eq!(pairs, 3, "round(1.0 · |M| · 0.5) = round(2.5)");
     assert!(!touched.is_empty());
     assert!(
@@ -255,7 +255,7 @@ fn the_niche_ga_only_touches_match_set_members() {
         assert_eq!(after[i], before[i]);
     }
     // Whole-population scope with the same seed reaches outside M.
-    let (m, touched, _, _, pairs) = run(GaScope::Population);
+    let (m, touched, _, _, pairs) = run(GaScope::Population {});
     assert_eq!(pairs, 10);
     assert!(touched.iter().any(|i| !m.contains(i)));
 }
@@ -263,7 +263,7 @@ fn the_niche_ga_only_touches_match_set_members() {
 #[test]
 fn the_niche_ga_needs_two_members() {
     let mut c = quiet(2, 1);
-    c.ga.scope = GaScope::MatchSet;
+    c.ga.scope = GaScope::MatchSet {};
     let mut lcs = ClassifierSystem::from_rules(c, &["11:1", "00:0", "01:1"], 1).unwrap();
     let before = lcs.to_bytes();
     lcs.step(&msg("11"));
@@ -440,7 +440,7 @@ fn the_weak_match_trigger_covers_a_message_matched_only_weakly() {
 #[test]
 fn cover_effector_copies_a_punished_winner_with_another_action() {
     let mut c = quiet(4, 2);
-    c.covering = Covering::CoverEffector;
+    c.covering = Covering::CoverEffector {};
     let rules = ["1#1#:01", "0000:00", "0001:11", "0010:10"];
     let mut lcs = ClassifierSystem::from_rules(c, &rules, 5).unwrap();
     cycle(&mut lcs, "1111", 1.0);
@@ -609,14 +609,14 @@ fn dh(rule: AuctionRule) -> LcsConfig {
 
 #[test]
 fn dh_a_specificity_bids_let_the_exception_win() {
-    let mut std = ClassifierSystem::from_rules(dh(AuctionRule::Standard), &DH, 1).unwrap();
+    let mut std = ClassifierSystem::from_rules(dh(AuctionRule::Standard {}), &DH, 1).unwrap();
     std.step(&msg("1101"));
     assert_eq!(
         std.winner(),
         0,
         "strength-only bids tie; the lowest index wins"
     );
-    let mut lcs = ClassifierSystem::from_rules(dh(AuctionRule::Specificity), &DH, 1).unwrap();
+    let mut lcs = ClassifierSystem::from_rules(dh(AuctionRule::Specificity {}), &DH, 1).unwrap();
     lcs.step(&msg("1101"));
     assert_eq!(lcs.winner(), 1);
     // B = cbid·(0.25 + 0.75·spec/ℓ)·S.
@@ -647,7 +647,7 @@ fn dh_b_biases_only_the_effective_bid() {
 
 #[test]
 fn dh_c_the_necessity_auction_charges_the_second_highest_bid() {
-    let mut lcs = ClassifierSystem::from_rules(dh(AuctionRule::Necessity), &DH, 1).unwrap();
+    let mut lcs = ClassifierSystem::from_rules(dh(AuctionRule::Necessity {}), &DH, 1).unwrap();
     lcs.step(&msg("1101"));
     assert_eq!(lcs.winner(), 1);
     let second = 0.1 * (0.25 + 0.75 / 4.0) * 10.0;
@@ -692,7 +692,7 @@ fn dh_d_noise_follows_the_payoff_variance() {
 #[test]
 fn dh_e_drops_a_default_when_a_strong_exception_matches() {
     let rules = ["1###:0 30", "11##:1 10", "0000:0 10"];
-    let mut a = ClassifierSystem::from_rules(dh(AuctionRule::Specificity), &rules, 1).unwrap();
+    let mut a = ClassifierSystem::from_rules(dh(AuctionRule::Specificity {}), &rules, 1).unwrap();
     a.step(&msg("1101"));
     assert_eq!(
         a.winner(),
@@ -741,7 +741,7 @@ fn dh_e_protects_recently_rewarded_winners_from_ga_replacement() {
     let (kept, wins) = run(AuctionRule::subset_priority());
     assert_eq!(wins, 6);
     assert!(kept, "≥ 5 recent wins with reward ratio 1: protected");
-    let (kept, _) = run(AuctionRule::Specificity);
+    let (kept, _) = run(AuctionRule::Specificity {});
     assert!(!kept, "without protection the weakest rule is replaced");
 }
 

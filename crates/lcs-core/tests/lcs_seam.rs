@@ -8,7 +8,7 @@ use lcs_core::{Algorithm, ClassifierSystem, Lcs, LcsConfig, Learner, Rules, XcsC
 #[test]
 fn algorithm_is_a_kind_tagged_field_defaulting_to_strength() {
     let c = LcsConfig::from_json(r#"{"condition_len": 6, "action_len": 1}"#).unwrap();
-    assert_eq!(c.algorithm, Algorithm::Strength);
+    assert_eq!(c.algorithm, Algorithm::Strength {});
     assert!(c.to_json().contains(r#""algorithm":{"kind":"strength"}"#));
     let c = LcsConfig::from_json(
         r#"{"condition_len": 6, "action_len": 1, "population": 400,
@@ -23,7 +23,7 @@ fn algorithm_is_a_kind_tagged_field_defaulting_to_strength() {
     assert_eq!(
         XcsConfig {
             beta: 0.2,
-            selection: Selection::Roulette,
+            selection: Selection::Roulette {},
             ..x
         },
         XcsConfig::default()

@@ -24,7 +24,7 @@ fn quiet(len: usize, alen: usize) -> LcsConfig {
     c.tax.life_tax = 0.0;
     c.payment.bucket_brigade = false;
     c.ga = GaConfig {
-        trigger: GaTrigger::Never,
+        trigger: GaTrigger::Never {},
         ..GaConfig::default()
     };
     c
@@ -81,7 +81,7 @@ fn kept(cond: &str, action: char) -> Vec<usize> {
 
 #[test]
 fn scs_sites_never_keep_the_leftmost_symbol_with_its_action() {
-    let kids = crossed_children(Crossover::ScsSites, 200);
+    let kids = crossed_children(Crossover::ScsSites {}, 200);
     assert!(kids.len() > 100, "{}", kids.len());
     let mut patterns = BTreeSet::new();
     for (cond, a) in &kids {
@@ -119,7 +119,7 @@ fn scs_sites_never_keep_the_leftmost_symbol_with_its_action() {
 
 #[test]
 fn one_point_keeps_the_leftmost_symbols_with_the_action() {
-    let kids = crossed_children(Crossover::OnePoint, 200);
+    let kids = crossed_children(Crossover::OnePoint {}, 200);
     let mut patterns = BTreeSet::new();
     for (cond, a) in &kids {
         let k = kept(cond, *a);
@@ -133,7 +133,7 @@ fn one_point_keeps_the_leftmost_symbols_with_the_action() {
 
 #[test]
 fn two_point_keeps_either_end_and_uniform_any_subset() {
-    let kids = crossed_children(Crossover::TwoPoint, 300);
+    let kids = crossed_children(Crossover::TwoPoint {}, 300);
     let mut first = false;
     let mut last = false;
     for (cond, a) in &kids {
@@ -151,7 +151,7 @@ fn two_point_keeps_either_end_and_uniform_any_subset() {
         first && last,
         "both ends stay with the action in some children"
     );
-    let kids = crossed_children(Crossover::Uniform, 300);
+    let kids = crossed_children(Crossover::Uniform {}, 300);
     let gapped = kids.iter().any(|(cond, a)| {
         let k = kept(cond, *a);
         k.windows(2).any(|w| w[1] > w[0] + 1)
@@ -182,7 +182,7 @@ fn child_strengths(child: ChildStrength, s_min: f64) -> Vec<f64> {
 fn children_strength_is_the_parents_mean_a_fraction_of_it_or_the_population_mean() {
     // Roulette picks mates with replacement: the parents' mean is 8, 10 or 12.
     let mean = (8.0 + 12.0 + 5.0) / 12.0;
-    for k in child_strengths(ChildStrength::ParentsMean, 0.0) {
+    for k in child_strengths(ChildStrength::ParentsMean {}, 0.0) {
         assert!([8.0, 10.0, 12.0].iter().any(|&p| close(k * mean, p)), "{k}");
     }
     for k in child_strengths(ChildStrength::Fraction { fraction: 0.1 }, 0.0) {
@@ -192,7 +192,7 @@ fn children_strength_is_the_parents_mean_a_fraction_of_it_or_the_population_mean
     for k in child_strengths(ChildStrength::Fraction { fraction: 0.01 }, 0.5) {
         assert!(close(k * mean, 0.5), "{k}");
     }
-    for k in child_strengths(ChildStrength::PopulationMean, 0.0) {
+    for k in child_strengths(ChildStrength::PopulationMean {}, 0.0) {
         assert!(close(k, 1.0), "{k}");
     }
 }
@@ -208,7 +208,7 @@ fn match_set_parents_breed_in_m_and_replace_anywhere() {
     let mut outside = 0;
     for seed in 0..40 {
         let mut c = quiet(4, 1);
-        c.ga.scope = GaScope::MatchSetParents;
+        c.ga.scope = GaScope::MatchSetParents {};
         c.ga.p_mut = 0.0;
         c.ga.proportion_select = 1.0;
         let mut lcs = ClassifierSystem::from_rules(c, &rules, seed).unwrap();
@@ -371,7 +371,7 @@ fn a_frozen_reward_rate_winner_is_the_rule_of_the_best_record() {
     assert!(lcs.store().strength(0) > lcs.store().strength(1));
     // Under `max` the strongest answers.
     let mut c = lcs.config().clone();
-    c.auction.frozen_selection = Selection::Max;
+    c.auction.frozen_selection = Selection::Max {};
     let mut max = ClassifierSystem::from_rules(c, &["1#:00 9", "#1:01 5", "11:10 2"], 1).unwrap();
     max.set_learning(false);
     max.step(&msg("11"));

@@ -39,7 +39,7 @@ fn scs_config(bid1: f64, bid2: f64) -> LcsConfig {
             ..PaymentConfig::default()
         },
         ga: GaConfig {
-            trigger: GaTrigger::Never,
+            trigger: GaTrigger::Never {},
             ..GaConfig::default()
         },
         ..LcsConfig::scs()
@@ -134,7 +134,7 @@ fn class100(n: usize, ga: GaTrigger) -> f64 {
 #[test]
 fn fig_6_21_6_22_random_classifiers_learn_and_the_ga_helps() {
     let n = 40_000;
-    let no_ga = class100(n, GaTrigger::Never);
+    let no_ga = class100(n, GaTrigger::Never {});
     let ga = class100(n, GaTrigger::Period { period: 5000 });
     eprintln!("class100 last-5000 of {n}, 5 seeds: GA off {no_ga:.3}, GA every 5000 {ga:.3}");
     assert!(no_ga > 0.6, "without GA: {no_ga}");

@@ -18,7 +18,7 @@ use crate::error::Error;
 #[schemars(rename = "XcsSelection")]
 pub enum Selection {
     /// Roulette wheel on fitness F (Butz & Wilson 2001, SELECT OFFSPRING).
-    Roulette,
+    Roulette {},
     /// Tournament of the micro-classifiers of [A], each entering with probability τ; the one of
     /// highest fitness per micro-classifier F/num wins (Butz, Sastry & Goldberg 2005).
     Tournament {
@@ -38,11 +38,11 @@ fn default_tau() -> f64 {
 #[schemars(rename = "XcsCrossover")]
 pub enum Crossover {
     /// Each position swapped with probability 1/2.
-    Uniform,
+    Uniform {},
     /// Positions x.. swapped, x uniform in 0..=ℓ.
-    OnePoint,
+    OnePoint {},
     /// Positions x..y swapped, x ≤ y uniform in 0..=ℓ (Butz & Wilson 2001, APPLY CROSSOVER).
-    TwoPoint,
+    TwoPoint {},
 }
 
 /// Which prediction the error update measures |P − p| against (docs/DECISIONS.md G1).
@@ -162,8 +162,8 @@ impl Default for XcsConfig {
             error_update: ErrorUpdate::PriorPrediction,
             exploit_updates: true,
             inherit_action_set_size: true,
-            selection: Selection::Roulette,
-            crossover: Crossover::TwoPoint,
+            selection: Selection::Roulette {},
+            crossover: Crossover::TwoPoint {},
             do_ga_subsumption: true,
             do_action_set_subsumption: true,
         }

@@ -23,7 +23,7 @@ pub fn due(pop: &Population, set: &[u32], t: u64, theta_ga: u64) -> bool {
 /// A parent from `set` (non-empty).
 pub fn select(pop: &Population, set: &[u32], selection: Selection, rng: &mut Rng) -> usize {
     match selection {
-        Selection::Roulette => {
+        Selection::Roulette {} => {
             let sum: f64 = set.iter().map(|&k| pop.fitness[k as usize]).sum();
             let choice = rng.random::<f64>() * sum;
             let mut acc = 0.0;
@@ -79,9 +79,9 @@ pub fn crossover(
     (care2, value2): (&mut [u64], &mut [u64]),
 ) {
     let (from, to) = match kind {
-        Crossover::Uniform => (0, 0),
-        Crossover::OnePoint => (rng.random_range(0..=len), len),
-        Crossover::TwoPoint => {
+        Crossover::Uniform {} => (0, 0),
+        Crossover::OnePoint {} => (rng.random_range(0..=len), len),
+        Crossover::TwoPoint {} => {
             let x = rng.random_range(0..=len);
             let y = rng.random_range(0..=len);
             (x.min(y), x.max(y))
@@ -89,7 +89,7 @@ pub fn crossover(
     };
     for w in 0..words_for(len) {
         let mask = match kind {
-            Crossover::Uniform => rng.random::<u64>() & word_mask(len, w),
+            Crossover::Uniform {} => rng.random::<u64>() & word_mask(len, w),
             _ => span_mask(len, from, to, w),
         };
         let dc = (care1[w] ^ care2[w]) & mask;
@@ -163,7 +163,7 @@ mod tests {
             let (mut c1, mut v1) = (a.care().to_vec(), a.value().to_vec());
             let (mut c2, mut v2) = (b.care().to_vec(), b.value().to_vec());
             crossover(
-                Crossover::TwoPoint,
+                Crossover::TwoPoint {},
                 10,
                 &mut rng,
                 (&mut c1, &mut v1),

@@ -222,7 +222,7 @@ fn runs_are_deterministic_and_checkpoints_resume_bit_identically() {
         let x = XcsConfig {
             do_action_set_subsumption: false,
             selection: Selection::Tournament { tau: 0.4 },
-            crossover: Crossover::Uniform,
+            crossover: Crossover::Uniform {},
             ..XcsConfig::default()
         };
         config(24, 3, 300, x)

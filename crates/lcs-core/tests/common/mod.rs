@@ -16,14 +16,14 @@ pub fn strategies() -> Vec<(&'static str, Transform)> {
     vec![
         ("standard", |_| {}),
         ("tax.enhanced", |c| c.tax.rule = TaxRule::enhanced()),
-        ("payment.gated", |c| c.payment.rule = PaymentRule::Gated),
+        ("payment.gated", |c| c.payment.rule = PaymentRule::Gated {}),
         ("ga.steady_state", |c| {
             c.ga.trigger = GaTrigger::steady_state()
         }),
         ("ga.steady_state_analytic", |c| {
             c.ga.trigger = GaTrigger::steady_state_analytic()
         }),
-        ("ga.scope.match_set", |c| c.ga.scope = GaScope::MatchSet),
+        ("ga.scope.match_set", |c| c.ga.scope = GaScope::MatchSet {}),
         ("covering.random", |c| c.covering = Covering::random()),
         ("covering.random.weak", |c| {
             c.covering = Covering::Random {
@@ -48,7 +48,7 @@ pub fn strategies() -> Vec<(&'static str, Transform)> {
             c.covering = Covering::multi_action()
         }),
         ("covering.cover_effector", |c| {
-            c.covering = Covering::CoverEffector
+            c.covering = Covering::CoverEffector {}
         }),
         ("oscillation.mutespec", |c| {
             c.oscillation = Oscillation::Mutespec {
@@ -59,13 +59,13 @@ pub fn strategies() -> Vec<(&'static str, Transform)> {
             }
         }),
         ("auction.specificity", |c| {
-            c.auction.rule = AuctionRule::Specificity
+            c.auction.rule = AuctionRule::Specificity {}
         }),
         ("auction.effective_bid_bias", |c| {
             c.auction.rule = AuctionRule::effective_bid_bias()
         }),
         ("auction.necessity", |c| {
-            c.auction.rule = AuctionRule::Necessity
+            c.auction.rule = AuctionRule::Necessity {}
         }),
         ("auction.variance_sensitive", |c| {
             c.auction.rule = AuctionRule::variance_sensitive()
@@ -80,42 +80,42 @@ pub fn strategies() -> Vec<(&'static str, Transform)> {
         }),
         ("full", |c| {
             c.tax.rule = TaxRule::enhanced();
-            c.payment.rule = PaymentRule::Gated;
+            c.payment.rule = PaymentRule::Gated {};
             c.ga.trigger = GaTrigger::steady_state();
             c.covering = Covering::multi_action();
             c.oscillation = Oscillation::mutespec();
             c.auction.rule = AuctionRule::subset_priority();
         }),
         ("niche+specialise+necessity", |c| {
-            c.ga.scope = GaScope::MatchSet;
+            c.ga.scope = GaScope::MatchSet {};
             c.ga.trigger = GaTrigger::Period { period: 7 };
             c.covering = Covering::Specialise {
                 weak_match_phi: Some(0.8),
                 weak_match_of: WeakMatchOf::PopulationMean,
             };
-            c.auction.rule = AuctionRule::Necessity;
+            c.auction.rule = AuctionRule::Necessity {};
             c.oscillation = Oscillation::mutespec();
         }),
         // The options of issue 12 and lcs-core's defaults, which combine them.
         ("ga.crossover.one_point", |c| {
-            c.ga.crossover = Crossover::OnePoint
+            c.ga.crossover = Crossover::OnePoint {}
         }),
         ("ga.crossover.two_point", |c| {
-            c.ga.crossover = Crossover::TwoPoint
+            c.ga.crossover = Crossover::TwoPoint {}
         }),
         ("ga.crossover.uniform", |c| {
-            c.ga.crossover = Crossover::Uniform
+            c.ga.crossover = Crossover::Uniform {}
         }),
         ("ga.child_strength.fraction", |c| {
             c.ga.child_strength = ChildStrength::Fraction { fraction: 0.1 };
             c.ga.trigger = GaTrigger::Period { period: 7 };
         }),
         ("ga.child_strength.population_mean", |c| {
-            c.ga.child_strength = ChildStrength::PopulationMean;
+            c.ga.child_strength = ChildStrength::PopulationMean {};
             c.ga.trigger = GaTrigger::Period { period: 7 };
         }),
         ("ga.scope.match_set_parents", |c| {
-            c.ga.scope = GaScope::MatchSetParents;
+            c.ga.scope = GaScope::MatchSetParents {};
             c.ga.trigger = GaTrigger::Period { period: 7 };
         }),
         ("payment.within_problems", |c| {
