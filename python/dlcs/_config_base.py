@@ -30,7 +30,7 @@ import tomli_w
 
 from . import _core
 from .io import read_toml, write_text
-from .validation import check_finite, check_keys
+from .validation import check_finite
 
 T = TypeVar("T")
 
@@ -146,7 +146,6 @@ def from_dict(cls: type[T], data: dict[str, Any], source: str | None = None) -> 
         if not isinstance(data, dict):
             raise _core.ConfigError(f"config: expected a table of fields, got {type(data).__name__}")
         check_finite(data)
-        check_keys(cls.__name__, data)
         text = normalise(json.dumps(data, allow_nan=False))
     except (ValueError, TypeError) as e:
         msg = str(e) if isinstance(e, _core.ConfigError) else f"config: {e}"

@@ -8,6 +8,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -130,6 +131,37 @@ def test_the_issues_examples_are_named_errors(data: dict[str, Any], needle: str)
     with pytest.raises(dlcs.ConfigError, match=needle.replace(".", r"\.")):
         dlcs.ExperimentConfig.from_dict(data)
 
+
+
+# issue 21: texts the Rust reader once accepted with the key dropped (docs/DECISIONS.md R2).
+ISSUE_21_TEXTS = [
+    ("kind.toml", {"lcs": {"l1": {"tax": {"rule": {"kind": "standard", "kapa_b": 3.0}}}}},
+     "[lcs.l1.tax.rule]\nkind = 'standard'\nkapa_b = 3.0\n", "lcs.l1.tax.rule", "kapa_b"),
+    ("nokind.toml", {"preset": "thesis", "lcs": {"l1": {"tax": {"rule": {"kapa_b": 3.0}}}}},
+     "preset = 'thesis'\n[lcs.l1.tax.rule]\nkapa_b = 3.0\n", "lcs.l1.tax.rule", "kapa_b"),
+    ("covering.toml", {"lcs": {"l3": {"covering": {"kind": "none", "k": 3}}}},
+     "[lcs.l3.covering]\nkind = 'none'\nk = 3\n", "lcs.l3.covering", "k"),
+    ("xcs.toml", {"lcs": {"l2": {"algorithm": {"kind": "xcs", "bid_tax": 0.5}}}},
+     "[lcs.l2.algorithm]\nkind = 'xcs'\nbid_tax = 0.5\n", "lcs.l2.algorithm", "bid_tax"),
+]
+
+
+@pytest.mark.parametrize(("name", "data", "toml", "field", "key"), ISSUE_21_TEXTS)
+def test_issue_21_texts_are_refused_by_name_from_python_and_the_cli(tmp_path: Path, name: str,
+                                                                     data: dict[str, Any], toml: str,
+                                                                     field: str, key: str) -> None:
+    needle = f"field '{field}': unknown field `{key}`"
+    with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
+        dlcs.ExperimentConfig.from_dict(data)
+    path = tmp_path / name
+    path.write_text(toml)
+    with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
+        dlcs.ExperimentConfig.from_toml(path)
+    r = _cli("run", "--quiet", "--no-baseline", "--jobs", "1", "--phase-length", "40", "--config", str(path),
+             "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and name in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
 
 def test_python_api_refuses_what_would_wrap_or_go_silent() -> None:
     with pytest.raises(dlcs.ConfigError, match="seed"):

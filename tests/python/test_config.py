@@ -246,8 +246,6 @@ def test_the_generator_and_the_key_check_take_a_newtype_variant() -> None:
     `algorithm = { kind = "xcs", ... }`) becomes a class with the struct's fields, no hand edits."""
     import importlib.util
 
-    from dlcs import validation
-
     spec = importlib.util.spec_from_file_location("gen_config", ROOT / "scripts" / "gen_config.py")
     assert spec is not None and spec.loader is not None
     gen = importlib.util.module_from_spec(spec)
@@ -272,6 +270,7 @@ def test_the_generator_and_the_key_check_take_a_newtype_variant() -> None:
     assert "class AlgorithmXcs(Record):" in text and "beta: float = 0.2" in text and "n: int = 400" in text
     assert "Algorithm: TypeAlias = AlgorithmScs | AlgorithmXcs" in text
     assert "algorithm: Algorithm = field(default_factory=lambda: AlgorithmScs())" in text
-    validation._walk({"algorithm": {"kind": "xcs", "beta": 0.1}}, lcs, defs, "")
-    with pytest.raises(dlcs.ConfigError, match="did you mean 'beta'"):
-        validation._walk({"algorithm": {"kind": "xcs", "bta": 0.1}}, lcs, defs, "")
+    # The Rust reader names a misspelt field of a newtype variant (the real schema's XCS).
+    dlcs.LcsConfig.from_dict({"algorithm": {"kind": "xcs", "beta": 0.1}})
+    with pytest.raises(dlcs.ConfigError, match="unknown field `bta`"):
+        dlcs.LcsConfig.from_dict({"algorithm": {"kind": "xcs", "bta": 0.1}})
