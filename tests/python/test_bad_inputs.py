@@ -150,7 +150,7 @@ ISSUE_21_TEXTS = [
 def test_issue_21_texts_are_refused_by_name_from_python_and_the_cli(tmp_path: Path, name: str,
                                                                      data: dict[str, Any], toml: str,
                                                                      field: str, key: str) -> None:
-    needle = f"field '{field}': unknown field `{key}`"
+    needle = f"field '{field}.{key}': unknown field `{key}`"
     with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
         dlcs.ExperimentConfig.from_dict(data)
     path = tmp_path / name
@@ -162,6 +162,7 @@ def test_issue_21_texts_are_refused_by_name_from_python_and_the_cli(tmp_path: Pa
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and name in r.stderr, r.stderr
     assert not (tmp_path / "o").exists()
+
 
 def test_python_api_refuses_what_would_wrap_or_go_silent() -> None:
     with pytest.raises(dlcs.ConfigError, match="seed"):
