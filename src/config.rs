@@ -518,6 +518,7 @@ impl ExperimentConfig {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
         let given = value.clone();
+        let preset_value = merged.clone();
         merge(&mut merged, value);
         // `environment` is replaced wholesale when its kind changes (`merge`), so a partial
         // `environment.lcs` would meet lcs-core's defaults instead of the environment's XCS:
@@ -540,6 +541,29 @@ impl ExperimentConfig {
                     kept_kind_hint(&given, &base, &path, &e)
                 ),
             })?;
+        // A strength-only field the text sets over an XCS slot is read by nothing: refused by
+        // name (docs/DECISIONS.md R3). The base is what the text was merged over.
+        let null = Value::Null;
+        for id in LcsId::ALL {
+            let pointer = format!("/lcs/{}", id.name());
+            if let Some(over) = given.pointer(&pointer) {
+                let base = preset_value.pointer(&pointer).unwrap_or(&null);
+                config
+                    .lcs
+                    .get(id)
+                    .refuse_strength_only(over, base, "the slot's")
+                    .map_err(|e| lcs_error(&format!("lcs.{}", id.name()), e))?;
+            }
+        }
+        if let Some(over) = given.pointer("/environment/lcs") {
+            let base = serde_json::to_value(crate::trials::EnvironmentConfig::default().lcs)
+                .expect("the default learner serialises");
+            config
+                .environment
+                .lcs
+                .refuse_strength_only(over, &base, "the environment's")
+                .map_err(|e| lcs_error("environment.lcs", e))?;
+        }
         // The slots' shapes are the task's message and output widths. A width some sensor
         // profile gives the slot is refitted (a complete config written under one profile stays
         // loadable under another); any other value is an error.
@@ -698,8 +722,7 @@ fn kept_kind_hint(given: &Value, base: &Value, path: &str, message: &str) -> Str
         }
         (g, b) = (g.and_then(|v| v.get(key)), b.and_then(|v| v.get(key)));
     }
-    if let (Some(Value::Object(go)), Some(Value::String(kind))) =
-        (g, b.and_then(|b| b.get("kind")))
+    if let (Some(Value::Object(go)), Some(Value::String(kind))) = (g, b.and_then(|b| b.get("kind")))
     {
         kept = (!go.contains_key("kind")).then(|| kind.clone());
     }
@@ -849,7 +872,9 @@ mod tests {
             r#"{"lcs": {"l1": {"tax": {"rule": {"kind": "standard", "kapa_b": 3.0}}}}}"#,
             r#"{"preset": "thesis", "lcs": {"l1": {"tax": {"rule": {"kapa_b": 3.0}}}}}"#,
         ] {
-            let e = ExperimentConfig::from_json_str(text).unwrap_err().to_string();
+            let e = ExperimentConfig::from_json_str(text)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("field 'lcs.l1.tax.rule.kapa_b'"), "{e}");
             assert!(e.contains("unknown field `kapa_b`"), "{e}");
         }
@@ -890,7 +915,9 @@ mod tests {
                 v = serde_json::json!({ key: v });
             }
             let text = serde_json::json!({"preset": "thesis", "lcs": {"l2": v}}).to_string();
-            let e = ExperimentConfig::from_json_str(&text).unwrap_err().to_string();
+            let e = ExperimentConfig::from_json_str(&text)
+                .unwrap_err()
+                .to_string();
             assert!(
                 e.contains(&format!("field 'lcs.l2.{section}.typo'")) && e.contains("`typo`"),
                 "{section} {kind}: {e}"
@@ -905,15 +932,108 @@ mod tests {
         for (algorithm, fields) in [
             (r#"{"kind": "strength", "beta": 0.2}"#, "beta"),
             (r#"{"kind": "xcs", "bid_tax": 0.5}"#, "bid_tax"),
-            (r#"{"kind": "xcs", "selection": {"kind": "roulette", "tau": 0.4}}"#, "tau"),
+            (
+                r#"{"kind": "xcs", "selection": {"kind": "roulette", "tau": 0.4}}"#,
+                "tau",
+            ),
         ] {
             let text = format!(r#"{{"lcs": {{"c1": {{"algorithm": {algorithm}}}}}}}"#);
-            let e = ExperimentConfig::from_json_str(&text).unwrap_err().to_string();
+            let e = ExperimentConfig::from_json_str(&text)
+                .unwrap_err()
+                .to_string();
             assert!(
                 e.contains("field 'lcs.c1.algorithm") && e.contains(&format!("`{fields}`")),
                 "{e}"
             );
         }
+    }
+
+    /// A strength-only field the text sets over an XCS slot is refused with its path and why;
+    /// the same over a strength slot, a complete config (which repeats the preset's values)
+    /// and XCS's own fields are accepted (docs/DECISIONS.md R3).
+    #[test]
+    fn strength_only_fields_over_an_xcs_slot_are_refused() {
+        let default = ExperimentConfig::default();
+        assert!(matches!(
+            default.lcs.l1.algorithm,
+            lcs_core::Algorithm::Xcs(_)
+        ));
+        for (text, field) in [
+            (
+                r#"{"lcs": {"l1": {"tax": {"bid_tax": 0.5}}}}"#,
+                "lcs.l1.tax.bid_tax",
+            ),
+            (
+                r#"{"lcs": {"l1": {"strength_min": -1.0}}}"#,
+                "lcs.l1.strength_min",
+            ),
+            (
+                r#"{"lcs": {"l1": {"auction": {"bid_sigma": 0.2}}}}"#,
+                "lcs.l1.auction.bid_sigma",
+            ),
+            (
+                r#"{"lcs": {"l1": {"payment": {"across_problems": true}}}}"#,
+                "lcs.l1.payment.across_problems",
+            ),
+            (
+                r#"{"lcs": {"l1": {"covering": {"kind": "none"}}}}"#,
+                "lcs.l1.covering.kind",
+            ),
+            (
+                r#"{"lcs": {"l1": {"oscillation": {"kind": "mutespec"}}}}"#,
+                "lcs.l1.oscillation.kind",
+            ),
+            // A slot made XCS by the text itself.
+            (
+                r#"{"preset": "thesis", "lcs": {"l2": {"algorithm": {"kind": "xcs"}, "ga": {"p_mut": 0.5}}}}"#,
+                "lcs.l2.ga.p_mut",
+            ),
+            (
+                r#"{"environment": {"kind": "multiplexer", "lcs": {"tax": {"bid_tax": 0.5}}}}"#,
+                "environment.lcs.tax.bid_tax",
+            ),
+        ] {
+            let e = ExperimentConfig::from_json_str(text)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!("config field '{field}'"))
+                    && e.contains("algorithm is xcs")
+                    && e.contains("kind = \"strength\""),
+                "{text}: {e}"
+            );
+        }
+        let e = ExperimentConfig::from_toml_str("[lcs.l1.tax]\nbid_tax = 0.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'lcs.l1.tax.bid_tax' = 0.5: the slot's algorithm is xcs, which has no bid or life tax"),
+            "{e}"
+        );
+        // Over a strength slot the same field is read, and accepted.
+        let c = ExperimentConfig::from_json_str(
+            r#"{"preset": "thesis", "lcs": {"l1": {"tax": {"bid_tax": 0.5}}}}"#,
+        )
+        .unwrap();
+        assert_eq!(c.lcs.l1.tax.bid_tax, 0.5);
+        // A complete config of every preset reads back (its strength-only values are the
+        // preset's own), and the XCS slot's own fields are still set freely.
+        for preset in [
+            Preset::Default,
+            Preset::Xcs,
+            Preset::Strength,
+            Preset::Thesis,
+        ] {
+            let c = preset.config();
+            let mut v: Value = serde_json::from_str(&c.to_json()).unwrap();
+            v["preset"] = serde_json::to_value(preset).unwrap();
+            assert_eq!(ExperimentConfig::from_json_str(&v.to_string()).unwrap(), c);
+        }
+        let c = ExperimentConfig::from_json_str(
+            r#"{"lcs": {"l1": {"population": 200, "p_general": 0.4, "algorithm": {"kind": "xcs", "beta": 0.1}}}}"#,
+        )
+        .unwrap();
+        assert_eq!(c.lcs.l1.population, 200);
     }
 
     /// The parameterless kinds still read and write as `{"kind": "..."}` alone.

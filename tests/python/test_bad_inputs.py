@@ -164,6 +164,36 @@ def test_issue_21_texts_are_refused_by_name_from_python_and_the_cli(tmp_path: Pa
     assert not (tmp_path / "o").exists()
 
 
+# issue 21: a strength-only field over an XCS slot (the default preset's l1) is read by nothing:
+# refused by name (docs/DECISIONS.md R3); the same over the thesis's strength slot runs.
+def test_a_strength_only_field_on_an_xcs_slot_is_refused_by_name(tmp_path: Path) -> None:
+    needle = ("config field 'lcs.l1.tax.bid_tax' = 0.5: the slot's algorithm is xcs, which has no bid or life tax; "
+              'this field applies to algorithm kind = "strength"')
+    with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
+        dlcs.ExperimentConfig.from_dict({"lcs": {"l1": {"tax": {"bid_tax": 0.5}}}})
+    path = tmp_path / "bid_tax.toml"
+    path.write_text("[lcs.l1.tax]\nbid_tax = 0.5\n")
+    with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
+        dlcs.ExperimentConfig.from_toml(path)
+    # An attribute edit reaches the same reader when the config crosses into Rust.
+    cfg = dlcs.ExperimentConfig()
+    cfg.lcs.l1.tax.bid_tax = 0.5
+    with pytest.raises(dlcs.ConfigError, match=re.escape(needle)):
+        dlcs.Experiment(cfg)
+    with pytest.raises(dlcs.ConfigError, match=re.escape("'lcs.l1.ga.p_mut' = 0.5: the slot's algorithm is xcs")):
+        dlcs.ExperimentConfig.from_dict({"lcs": {"l1": {"ga": {"p_mut": 0.5}}}})
+    r = _cli("run", "--quiet", "--no-baseline", "--jobs", "1", "--phase-length", "40", "--config", str(path),
+             "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and "bid_tax.toml" in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
+    # Read where it applies; a complete default config (its XCS slots carry the sections) reads back.
+    thesis = dlcs.ExperimentConfig.from_dict({"preset": "thesis", "lcs": {"l1": {"tax": {"bid_tax": 0.5}}}})
+    assert thesis.lcs.l1.tax.bid_tax == 0.5
+    default = dlcs.ExperimentConfig()
+    assert dlcs.ExperimentConfig.from_json(default.to_json()) == default
+
+
 def test_python_api_refuses_what_would_wrap_or_go_silent() -> None:
     with pytest.raises(dlcs.ConfigError, match="seed"):
         dlcs.Experiment(seed=-1)

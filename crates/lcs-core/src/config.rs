@@ -239,13 +239,45 @@ impl LcsConfig {
     pub fn from_json_over(json: &str, base: &LcsConfig) -> Result<Self, Error> {
         let over: serde_json::Value =
             serde_json::from_str(json).map_err(|e| Error::Json(e.to_string()))?;
-        let mut merged = serde_json::to_value(base).expect("LcsConfig serializes");
-        merge(&mut merged, over);
+        let base = serde_json::to_value(base).expect("LcsConfig serializes");
+        let mut merged = base.clone();
+        merge(&mut merged, over.clone());
         // The path names the field of a wrong type or an unknown key (`ga.p_mut`).
         let config: LcsConfig = crate::field_path::deserialize(merged)
             .map_err(|(path, e)| Error::Json(format!("field '{path}': {e}")))?;
+        config.refuse_strength_only(&over, &base, "the")?;
         config.validate()?;
         Ok(config)
+    }
+
+    /// Refuse a config text `over` that, over `base` (both JSON), sets a field only the
+    /// strength-based system reads while this (the merged) config's algorithm is XCS: such a
+    /// field would be read by nothing and still change the run cache's key (docs/DECISIONS.md
+    /// R3). A complete config repeats the base's values and passes; the error names the first
+    /// field that differs (`tax.bid_tax`) and says `{whose} algorithm is xcs` ("the", "the
+    /// slot's").
+    pub fn refuse_strength_only(
+        &self,
+        over: &serde_json::Value,
+        base: &serde_json::Value,
+        whose: &str,
+    ) -> Result<(), Error> {
+        if !matches!(self.algorithm, Algorithm::Xcs(_)) {
+            return Ok(());
+        }
+        for (key, why) in STRENGTH_ONLY {
+            let Some(given) = over.get(key) else { continue };
+            if let Some((field, value)) = first_difference(given, base.get(key), key.to_string()) {
+                return Err(Error::Config {
+                    field,
+                    message: format!(
+                        "{value}: {whose} algorithm is xcs, which {why}; this field applies \
+                         to algorithm kind = \"strength\""
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     pub fn to_json(&self) -> String {
@@ -509,6 +541,54 @@ impl LcsConfig {
             }
         }
         Ok(())
+    }
+}
+
+/// The fields of [`LcsConfig`] that only the strength-based system reads, and why XCS reads
+/// none of them (its own settings are in `algorithm`; docs/DECISIONS.md R3). XCS does read
+/// `condition_len`, `action_len`, `population`, `p_general` and `initial_rules`.
+pub const STRENGTH_ONLY: [(&str, &str); 8] = [
+    (
+        "initial_strength",
+        "has no strength (a new classifier starts from algorithm.p_i, epsilon_i and f_i)",
+    ),
+    ("strength_min", "has no strength to floor"),
+    (
+        "auction",
+        "holds no auction (it acts on its prediction array)",
+    ),
+    ("tax", "has no bid or life tax"),
+    (
+        "payment",
+        "has no bucket brigade (its payoff is algorithm.gamma's Q-learning update)",
+    ),
+    ("covering", "covers by its own rule (algorithm.theta_mna)"),
+    ("ga", "runs its own GA (algorithm.theta_ga, chi, mu)"),
+    ("oscillation", "has no oscillation remedy"),
+];
+
+/// The first leaf of `given` (at `path`) that `base` does not hold with the same value:
+/// `(path, given value)`. Numbers compare by value (`1` equals `1.0`).
+fn first_difference(
+    given: &serde_json::Value,
+    base: Option<&serde_json::Value>,
+    path: String,
+) -> Option<(String, serde_json::Value)> {
+    use serde_json::Value;
+    match given {
+        Value::Object(fields) => fields.iter().find_map(|(key, value)| {
+            first_difference(
+                value,
+                base.and_then(|b| b.get(key)),
+                format!("{path}.{key}"),
+            )
+        }),
+        Value::Number(g) => match base {
+            Some(Value::Number(b)) if g.as_f64() == b.as_f64() => None,
+            _ => Some((path, given.clone())),
+        },
+        _ if base == Some(given) => None,
+        _ => Some((path, given.clone())),
     }
 }
 

@@ -340,3 +340,48 @@ fn derive_seed_gives_distinct_reproducible_streams() {
     assert_eq!(seeds.len(), 1000);
     assert_ne!(derive_seed(1, 0), derive_seed(2, 0));
 }
+
+/// A strength-only field written beside an XCS algorithm is refused with its path; a
+/// complete XCS config (which repeats the base's values) and XCS's own fields are read
+/// (docs/DECISIONS.md R3).
+#[test]
+fn strength_only_fields_beside_xcs_are_refused() {
+    for (text, field) in [
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "tax": {"bid_tax": 0.5}}"#,
+            "tax.bid_tax",
+        ),
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "initial_strength": 2}"#,
+            "initial_strength",
+        ),
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "ga": {"trigger": {"kind": "never"}}}"#,
+            "ga.trigger.kind",
+        ),
+    ] {
+        match LcsConfig::from_json(text) {
+            Err(Error::Config { field: f, message }) => {
+                assert_eq!(f, field, "{text}");
+                assert!(message.contains("the algorithm is xcs"), "{message}");
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    let mut xcs = LcsConfig::default();
+    xcs.algorithm = lcs_core::Algorithm::xcs();
+    assert_eq!(LcsConfig::from_json(&xcs.to_json()).unwrap(), xcs);
+    let c = LcsConfig::from_json(
+        r#"{"algorithm": {"kind": "xcs"}, "population": 50, "p_general": 0.5}"#,
+    )
+    .unwrap();
+    assert_eq!((c.population, c.p_general), (50, 0.5));
+    // Beside the strength-based system the same field is read.
+    assert_eq!(
+        LcsConfig::from_json(r#"{"tax": {"bid_tax": 0.5}}"#)
+            .unwrap()
+            .tax
+            .bid_tax,
+        0.5
+    );
+}
