@@ -73,11 +73,11 @@ def main() -> None:
     for env_id in args.ids or [*envs.ROBOT_IDS, *envs.MAZE_IDS]:
         cases.append((env_id, None))
         if env_id in envs.ROBOT_IDS and args.ids is None:
-            cases += [(env_id, "feasible"), (env_id, "raw")]
+            cases += [(env_id, "thesis"), (env_id, "raw")]
     print(f"{'env':<22} {'observation':<11} {'core':>10} {'env':>10} {'make':>10} {'env cpu':>10}   steps/s")
     for env_id, obs in cases:
         r = bench(env_id, obs, args.steps, args.repeats)
-        label = obs or ("thesis" if env_id in envs.ROBOT_IDS else "cells")
+        label = obs or ("message" if env_id in envs.ROBOT_IDS else "cells")
         print(f"{env_id:<22} {label:<11} {r['core']:>10,.0f} {r['env']:>10,.0f} {r['make']:>10,.0f} {r['env cpu']:>10,.0f}")
 
 

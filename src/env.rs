@@ -20,9 +20,10 @@
 //! correct set is B7's. `correct_moves` is the set of moves that programme judges correct on
 //! the pre-move state, so the reward is R+ exactly for the moves in it.
 //!
-//! Observations: the message bits of a sensor profile (`thesis`: the slot's 4 bits, in `robot`
-//! L1's, L2's and L3's 12; `feasible`: the same followed by the 8-bit mask of infeasible moves,
-//! as the feasible profile's L2 and L3 messages are) or the raw percepts ([`PERCEPT_NAMES`]).
+//! Observations: the slot's message as the controller reads it, from the one encoder of the
+//! task module (`config.task`: its sensor profile and `l1_mask`; [`TaskConfig::basic_message`]),
+//! in `robot` L1's, L2's and L3's messages side by side (docs/DECISIONS.md R4); or the raw
+//! percepts ([`PERCEPT_NAMES`]).
 //!
 //! Seeds: `reset(Some(seed))` builds the world from `derive_seed(seed, WORLD_STREAM)` and the
 //! trial draws from `derive_seed(seed, SCHEDULE_STREAM)`, the streams an `Experiment` of that
@@ -42,8 +43,7 @@ use crate::error::Error;
 use crate::hierarchy::LcsId;
 use crate::schedule::Phase;
 use crate::task::judge::{correct_outputs, reward, truth};
-use crate::task::sensors::{MASK_BITS, infeasible_mask};
-use crate::task::{SensorProfile, TaskConfig, basic_output};
+use crate::task::{TaskConfig, basic_output};
 
 /// Which part of the robot's task the env poses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -94,8 +94,6 @@ impl EnvTask {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EnvConfig {
     pub task: EnvTask,
-    /// The profile of the message bits ([`RobotEnv::message`]).
-    pub sensors: SensorProfile,
     /// Steps per episode (truncation); `None`: the config's phase length.
     pub max_steps: Option<u64>,
     /// `avoid`: probability that a trial is a blocked situation. A2 draws 0.5 (its unblocked
@@ -108,7 +106,6 @@ impl EnvConfig {
     pub fn new(task: EnvTask) -> EnvConfig {
         EnvConfig {
             task,
-            sensors: SensorProfile::Thesis,
             max_steps: None,
             p_blocked: 1.0,
         }
@@ -161,6 +158,8 @@ pub struct EnvStep {
 #[derive(Clone, Debug)]
 pub struct RobotEnv {
     env: EnvConfig,
+    /// The config's task: the messages are its encoder's ([`RobotEnv::message`]).
+    encoder: TaskConfig,
     world_config: WorldConfig,
     reward: RewardConfig,
     l1_flag_required: bool,
@@ -193,6 +192,7 @@ impl RobotEnv {
         let s = world.sense();
         let mut me = RobotEnv {
             env,
+            encoder: config.task,
             world_config: config.world.clone(),
             reward: config.reward,
             l1_flag_required: config.l1_flag_required,
@@ -314,33 +314,31 @@ impl RobotEnv {
         }
     }
 
-    /// The observation bits of the current state (position 1 = the integer's most significant
-    /// of [`RobotEnv::message_len`] bits).
-    pub fn message(&self) -> u64 {
-        let four = |id| TaskConfig::THESIS.basic_message(id, &self.s);
-        let bits = match self.env.task {
-            EnvTask::Chase => four(LcsId::L1),
-            EnvTask::Avoid => four(LcsId::L2),
-            EnvTask::Escape => four(LcsId::L3),
-            EnvTask::Robot => four(LcsId::L1) << 8 | four(LcsId::L2) << 4 | four(LcsId::L3),
-        };
-        match self.env.sensors {
-            SensorProfile::Thesis => bits,
-            SensorProfile::Feasible => bits << MASK_BITS | infeasible_mask(&self.s) as u64,
+    /// The slots whose messages the observation is, in order.
+    fn observed(&self) -> &'static [LcsId] {
+        match self.env.task {
+            EnvTask::Chase => &[LcsId::L1],
+            EnvTask::Avoid => &[LcsId::L2],
+            EnvTask::Escape => &[LcsId::L3],
+            EnvTask::Robot => &[LcsId::L1, LcsId::L2, LcsId::L3],
         }
     }
 
-    /// Width of [`RobotEnv::message`].
+    /// The observation bits of the current state: the observed slots' messages as the
+    /// controller encodes them under the config's task, the first slot's leftmost (position 1
+    /// = the integer's most significant of [`RobotEnv::message_len`] bits).
+    pub fn message(&self) -> u64 {
+        self.observed().iter().fold(0, |bits, &id| {
+            bits << self.encoder.message_len(id) | self.encoder.basic_message(id, &self.s)
+        })
+    }
+
+    /// Width of [`RobotEnv::message`] (at most 3 × 12 bits).
     pub fn message_len(&self) -> usize {
-        let thesis = if self.env.task == EnvTask::Robot {
-            12
-        } else {
-            4
-        };
-        match self.env.sensors {
-            SensorProfile::Thesis => thesis,
-            SensorProfile::Feasible => thesis + MASK_BITS,
-        }
+        self.observed()
+            .iter()
+            .map(|&id| self.encoder.message_len(id))
+            .sum()
     }
 
     /// The raw percepts of the current state, in [`PERCEPT_NAMES`] order.
@@ -470,30 +468,72 @@ mod tests {
         }
     }
 
+    /// For every sensor profile (and `l1_mask`) and every task, the env's observation is the
+    /// controller's messages of the same world state, at the widths the slots' learners are
+    /// built with, and honours `task.sensors` (docs/DECISIONS.md R4).
     #[test]
-    fn messages_are_the_slots_thesis_bits_and_the_mask() {
-        let cfg = ExperimentConfig::default();
-        let feasible = EnvConfig {
-            sensors: SensorProfile::Feasible,
-            ..EnvConfig::new(EnvTask::Avoid)
-        };
-        let e = RobotEnv::new(&cfg, feasible, 11).unwrap();
-        let profile = TaskConfig {
-            sensors: SensorProfile::Feasible,
-            ..TaskConfig::THESIS
-        };
+    fn observations_are_the_controllers_messages_under_every_profile() {
+        use crate::task::SensorProfile;
+        for (sensors, l1_mask) in [
+            (SensorProfile::Thesis, false),
+            (SensorProfile::Feasible, false),
+            (SensorProfile::Feasible, true),
+        ] {
+            let mut cfg = ExperimentConfig::default();
+            cfg.task.sensors = sensors;
+            cfg.task.l1_mask = l1_mask;
+            cfg.lcs.fit_to(&cfg.task);
+            let controller = crate::Experiment::new(cfg.clone(), 3).unwrap();
+            let controller = controller.controller();
+            for task in EnvTask::ALL {
+                let mut e = RobotEnv::new(&cfg, EnvConfig::new(task), 3).unwrap();
+                let ids: &[LcsId] = match task {
+                    EnvTask::Chase => &[LcsId::L1],
+                    EnvTask::Avoid => &[LcsId::L2],
+                    EnvTask::Escape => &[LcsId::L3],
+                    EnvTask::Robot => &[LcsId::L1, LcsId::L2, LcsId::L3],
+                };
+                let widths: Vec<usize> = ids
+                    .iter()
+                    .map(|&id| cfg.lcs.get(id).condition_len)
+                    .collect();
+                assert_eq!(
+                    e.message_len(),
+                    widths.iter().sum::<usize>(),
+                    "{sensors:?} {task:?}"
+                );
+                let mut rng = seeded(9);
+                let mut seen = std::collections::HashSet::new();
+                for _ in 0..400 {
+                    let s = *e.sensing();
+                    let mut want = 0u64;
+                    for (&id, &w) in ids.iter().zip(&widths) {
+                        let m = controller.basic_message(id, &s);
+                        assert!(w == 64 || m >> w == 0, "{id:?}: {m:b} wider than {w}");
+                        want = want << w | m;
+                    }
+                    assert_eq!(e.message(), want, "{sensors:?} {l1_mask} {task:?}");
+                    seen.insert(want);
+                    e.step(rng.random_range(0..8u8));
+                }
+                assert!(seen.len() > 1, "{task:?}: the observation changes");
+            }
+        }
+        // The product's default profile is the env's default: 12-bit L2 messages with the mask.
+        let e = RobotEnv::new(
+            &ExperimentConfig::default(),
+            EnvConfig::new(EnvTask::Avoid),
+            11,
+        )
+        .unwrap();
         assert_eq!(e.message_len(), 12);
-        assert_eq!(e.message(), profile.basic_message(LcsId::L2, e.sensing()));
-        let r = env(EnvTask::Robot, 11);
-        let s = r.sensing();
-        let t = TaskConfig::THESIS;
-        assert_eq!(r.message_len(), 12);
-        assert_eq!(
-            r.message(),
-            t.basic_message(LcsId::L1, s) << 8
-                | t.basic_message(LcsId::L2, s) << 4
-                | t.basic_message(LcsId::L3, s)
-        );
+        let e = RobotEnv::new(
+            &ExperimentConfig::thesis(),
+            EnvConfig::new(EnvTask::Robot),
+            11,
+        )
+        .unwrap();
+        assert_eq!(e.message_len(), 12);
     }
 
     #[test]

@@ -112,7 +112,7 @@ class RobotEnv:
         config_json: str,
         task: str,
         *,
-        observation: str = "thesis",
+        observation: str = "message",
         max_steps: int | None = None,
         p_blocked: float = 1.0,
         seed: int = 0,

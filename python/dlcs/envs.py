@@ -27,9 +27,12 @@ answers is the coordinators' plumbing: the env states the true one, so a move is
 rewarded alone, by the slot's reinforcement programme (``reward`` of the config: constant R+ / R-,
 or enhanced).
 
-Observations (robot tasks, ``observation=``): ``"thesis"``: the slot's 4 message bits (the
-thesis's sensors; ``Robot``: L1's, L2's and L3's, 12 bits), ``MultiBinary``; ``"feasible"``: the
-same followed by the 8 bits of the infeasible moves (N first); ``"raw"``: the percepts of
+Observations (robot tasks, ``observation=``): ``"message"`` (the default): the slot's message as
+the controller reads it, from the task's one encoder under the config's ``task.sensors`` (the
+product's ``feasible`` by default: L2's and L3's 12 bits, the 4 of the thesis followed by the 8
+infeasible moves, N first; L1's 4, or 12 with ``task.l1_mask``; ``Robot``: L1's, L2's and L3's
+messages side by side), ``MultiBinary``; ``"thesis"`` / ``"feasible"``: the same with
+``task.sensors`` set to that profile; ``"raw"``: the percepts of
 :data:`PERCEPT_NAMES` as a float32 ``Box`` (bearings in radians clockwise from north, distances in
 world units, flags 0/1). Mazes: the 8 neighbouring cells' codes (2 or 3 bits each, N first).
 
@@ -65,7 +68,7 @@ from . import _core
 from .config import ExperimentConfig
 from .experiment import check_count, check_seed
 
-Observation = Literal["thesis", "feasible", "raw"]
+Observation = Literal["message", "thesis", "feasible", "raw"]
 ObsType = npt.NDArray[Any]
 ActType = int | np.integer[Any]
 StepResult = tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]
@@ -144,7 +147,7 @@ class RobotTaskEnv(_Seeded):
         self,
         task: str = "chase",
         *,
-        observation: Observation = "thesis",
+        observation: Observation = "message",
         config: ExperimentConfig | None = None,
         max_steps: int | None = None,
         p_blocked: float = 1.0,
@@ -159,7 +162,7 @@ class RobotTaskEnv(_Seeded):
         if not isinstance(task, str):
             raise _core.ConfigError(f"task {task!r}: expected one of {', '.join(TASKS)}")
         if not isinstance(observation, str):
-            raise _core.ConfigError(f"observation {observation!r}: expected one of thesis, feasible, raw")
+            raise _core.ConfigError(f"observation {observation!r}: expected one of message, thesis, feasible, raw")
         if max_steps is not None:
             max_steps = check_count("max_steps", max_steps, 0, MAX_STEPS)
         if isinstance(p_blocked, bool) or not isinstance(p_blocked, (int, float)):

@@ -37,14 +37,33 @@ def test_check_env_passes_for_every_registered_env(env_id: str) -> None:
     check_env(env.unwrapped, skip_render_check=True)
 
 
-@pytest.mark.parametrize("observation", ["feasible", "raw"])
+# The slots' message widths (L1, L2, L3) under each profile; `robot` observes all three.
+WIDTHS = {"thesis": (4, 4, 4), "feasible": (4, 12, 12), "feasible+l1_mask": (12, 12, 12)}
+
+
+@pytest.mark.parametrize("observation", ["message", "thesis", "feasible", "raw"])
 @pytest.mark.parametrize("task", envs.TASKS)
 def test_check_env_passes_for_every_observation(task: str, observation: envs.Observation) -> None:
     env = envs.RobotTaskEnv(task, observation=observation)
     check_env(env, skip_render_check=True)
-    width = {"thesis": 4, "feasible": 12, "raw": len(envs.PERCEPT_NAMES)}[observation]
-    width += 8 * (task == "robot" and observation != "raw")
+    if observation == "raw":
+        width = len(envs.PERCEPT_NAMES)
+    else:
+        # "message" is the config's task.sensors: the default preset's feasible (R4).
+        w = WIDTHS["feasible" if observation == "message" else observation]
+        width = {"chase": w[0], "avoid": w[1], "escape": w[2], "robot": sum(w)}[task]
     assert env.observation_space.shape == (width,)
+
+
+@pytest.mark.parametrize("profile", list(WIDTHS))
+def test_the_observation_honours_task_sensors(profile: str) -> None:
+    sensors, _, mask = profile.partition("+")
+    cfg = dlcs.ExperimentConfig.from_dict({"task": {"sensors": sensors, "l1_mask": bool(mask)}})
+    for task, width in zip(envs.TASKS, (*WIDTHS[profile], sum(WIDTHS[profile]))):
+        env = envs.RobotTaskEnv(task, config=cfg)
+        assert env.observation_space.shape == (width,), (profile, task)
+        obs, _ = env.reset(seed=3)
+        assert obs.shape == (width,)
 
 
 def rollout(env: gym.Env[Any, Any], seed: int, steps: int, actions: int = 99) -> list[Any]:

@@ -67,10 +67,12 @@ impl PyRobotEnv {
 
 #[pymethods]
 impl PyRobotEnv {
-    /// `task`: chase | avoid | escape | robot; `observation`: thesis | feasible (message bits)
-    /// | raw (percepts); `max_steps`: None = the config's phase length.
+    /// `task`: chase | avoid | escape | robot; `observation`: message (the controller's message
+    /// bits under the config's `task.sensors`) | thesis | feasible (the same with
+    /// `task.sensors` set to that profile) | raw (percepts); `max_steps`: None = the config's
+    /// phase length.
     #[new]
-    #[pyo3(signature = (config_json, task, *, observation = "thesis", max_steps = None, p_blocked = 1.0, seed = 0))]
+    #[pyo3(signature = (config_json, task, *, observation = "message", max_steps = None, p_blocked = 1.0, seed = 0))]
     fn new(
         config_json: &str,
         task: &str,
@@ -85,20 +87,26 @@ impl PyRobotEnv {
             ))
         })?;
         let (sensors, raw, observation) = match observation {
-            "thesis" => (SensorProfile::Thesis, false, "thesis"),
-            "feasible" => (SensorProfile::Feasible, false, "feasible"),
-            "raw" => (SensorProfile::Thesis, true, "raw"),
+            "message" => (None, false, "message"),
+            "thesis" => (Some(SensorProfile::Thesis), false, "thesis"),
+            "feasible" => (Some(SensorProfile::Feasible), false, "feasible"),
+            "raw" => (None, true, "raw"),
             other => {
                 return Err(config_error(format!(
-                    "observation '{other}': expected one of thesis, feasible, raw"
+                    "observation '{other}': expected one of message, thesis, feasible, raw"
                 )));
             }
         };
-        let config =
+        let mut config =
             dlcs::ExperimentConfig::from_json_str(config_json).map_err(controller_error)?;
+        // A named profile is the config's `task.sensors`: the env has no encoder of its own
+        // (docs/DECISIONS.md R4).
+        if let Some(sensors) = sensors {
+            config.task.sensors = sensors;
+            config.lcs.fit_to(&config.task);
+        }
         let env = EnvConfig {
             task,
-            sensors,
             max_steps,
             p_blocked,
         };
