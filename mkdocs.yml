@@ -69,4 +69,5 @@ nav:
       - Design (what is computed): DESIGN.md
       - Gymnasium environments: ENVS.md
       - Interfaces between the crates: INTERFACES.md
+      - Defaults and where they come from: DEFAULTS.md
       - Decisions and measurements: DECISIONS.md
