@@ -236,6 +236,10 @@ def _range(data: dict[str, Any], path: str, prop: dict[str, Any]) -> str:
             msg = str(e)
             if f"'{path}'" not in msg and f"'{path.rsplit('.', 1)[-1]}'" not in msg:
                 continue
+            if "algorithm is xcs, which" in msg:
+                # A strength-only field of an XCS slot: read by nothing, so any other value is
+                # refused (docs/DECISIONS.md R3).
+                return 'not read by XCS: set only under algorithm kind = "strength"'
             m = _EXPECTED.search(msg)
             if m and m.group(1) not in found:
                 found.append(m.group(1))

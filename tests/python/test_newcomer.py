@@ -131,6 +131,13 @@ def test_config_explain_prints_meaning_default_and_range(capsys: pytest.CaptureF
     assert doc.meaning.startswith("β") and doc.default == 0.2 and "1" in doc.range
 
 
+def test_config_explain_says_a_strength_only_field_is_not_read_by_xcs() -> None:
+    # The default's l1 is XCS: its tax section is read by nothing (docs/DECISIONS.md R3).
+    assert "not read by XCS" in dlcs.config.explain("lcs.l1.tax.bid_tax").range
+    thesis = dlcs.config.explain("lcs.l1.tax.bid_tax", preset="thesis")
+    assert "not read" not in thesis.range and thesis.range
+
+
 def test_config_explain_of_a_section_lists_fields_and_kinds(capsys: pytest.CaptureFixture[str]) -> None:
     doc = dlcs.config.explain("lcs.l1.algorithm")
     assert 'kind = "xcs"' in doc.kinds and 'kind = "strength"' in doc.kinds and "beta" in doc.fields
