@@ -832,7 +832,9 @@ mod tests {
 
     #[test]
     fn toml_and_json_agree() {
+        // The thesis's strength-based slots: `ga` is read there (an XCS slot refuses it, R3).
         let toml = r#"
+            preset = "thesis"
             l1_flag_required = true
             controller = "random"
             [schedule]
@@ -844,7 +846,7 @@ mod tests {
             [lcs.l2.ga]
             p_mut = 0.05
         "#;
-        let json = r#"{"l1_flag_required": true, "controller": "random",
+        let json = r#"{"preset": "thesis", "l1_flag_required": true, "controller": "random",
             "schedule": {"profile": "thesis"}, "reward": {"kind": "enhanced"},
             "world": {"p_danger": 0.05}, "lcs": {"l2": {"ga": {"p_mut": 0.05}}}}"#;
         let a = ExperimentConfig::from_toml_str(toml).unwrap();
@@ -1057,8 +1059,10 @@ mod tests {
 
     #[test]
     fn sub_config_errors_carry_their_path() {
-        let e = ExperimentConfig::from_json_str(r#"{"lcs": {"l1": {"ga": {"p_mut": 1.5}}}}"#)
-            .unwrap_err();
+        let e = ExperimentConfig::from_json_str(
+            r#"{"preset": "thesis", "lcs": {"l1": {"ga": {"p_mut": 1.5}}}}"#,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "config field 'lcs.l1.ga.p_mut' = 1.5: expected a probability in [0, 1]"

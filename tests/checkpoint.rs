@@ -179,7 +179,9 @@ fn lcs_json(id: LcsId, sets: &[(&[&str], Value)]) -> Value {
         }
         *slot = value.clone();
     }
-    json!({"lcs": {id.name(): lcs}})
+    // The thesis's strength-based slots, which read these strategies (an XCS slot of the
+    // default preset refuses them, docs/DECISIONS.md R3).
+    json!({"preset": "thesis", "lcs": {id.name(): lcs}})
 }
 
 fn parse(v: &Value) -> Result<ExperimentConfig, Error> {
@@ -268,6 +270,7 @@ fn resume_is_bit_identical_with_every_strategy_kind() {
     let mut ga_calls = 0;
     for j in 0..n_configs {
         let mut over = json!({
+            "preset": "thesis",
             "schedule": {"phase_length": 120, "test_learning": true},
             "reward": {"kind": "enhanced"},
             "l1_flag_required": true,

@@ -26,8 +26,11 @@ def cfg() -> dlcs.ExperimentConfig:
 
 
 def all_strategies() -> dlcs.ExperimentConfig:
-    """Every enhancement on in every LCS, so that all their state goes through the checkpoint."""
-    c = cfg()
+    """Every enhancement on in every LCS, so that all their state goes through the checkpoint: the
+    thesis's strength-based slots, which read them (an XCS slot refuses them, DECISIONS R3)."""
+    c = dlcs.ExperimentConfig.preset("thesis")
+    c.schedule.phase_length = 300
+    c.recording.curve_stride = 25
     for name in ("l1", "l2", "l3", "c1", "c2"):
         lcs = getattr(c.lcs, name)
         lcs.tax.rule = {"kind": "enhanced"}

@@ -196,7 +196,7 @@ def test_every_field_is_an_attribute_and_every_variant_round_trips_through_rust(
 
 
 def test_nested_attributes_work_and_reach_rust() -> None:
-    cfg = dlcs.ExperimentConfig()
+    cfg = dlcs.ExperimentConfig.preset("thesis")  # strength-based slots read ga and tax (XCS refuses them, R3)
     cfg.schedule.phase_length = 20_000
     cfg.lcs.l1.ga.trigger = C.GaTriggerSteadyState(t_max=400)
     cfg.lcs.l2.tax.rule = {"kind": "enhanced", "kappa_b": 3.0}  # a dict is built into its class
