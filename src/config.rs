@@ -372,7 +372,7 @@ impl ExperimentConfig {
         l1.initial_strength = 12.0;
         l1.tax.bid_tax = 0.0;
         l1.auction.bid_sigma = 0.0;
-        l1.ga.trigger = GaTrigger::Never;
+        l1.ga.trigger = GaTrigger::Never {};
         if let Covering::MultiAction { k, p_dont_care, .. } = &mut l1.covering {
             *k = Some(16);
             *p_dont_care = 0.0;
@@ -421,7 +421,7 @@ impl ExperimentConfig {
                     },
                     other => other,
                 };
-                c.ga.trigger = GaTrigger::Never;
+                c.ga.trigger = GaTrigger::Never {};
                 c.auction.bid_sigma = 0.0;
             }
             c
@@ -517,6 +517,8 @@ impl ExperimentConfig {
     fn from_value(mut value: Value, format: &'static str) -> Result<Self, Error> {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
+        let given = value.clone();
+        let preset_value = merged.clone();
         merge(&mut merged, value);
         // `environment` is replaced wholesale when its kind changes (`merge`), so a partial
         // `environment.lcs` would meet lcs-core's defaults instead of the environment's XCS:
@@ -528,11 +530,40 @@ impl ExperimentConfig {
             *lcs = base;
         }
         // The path names the field of a wrong type or an unknown key (`lcs.l1.population`).
+        // Every kind-tagged section refuses keys its kind does not have, the parameterless
+        // kinds too (`{kind = "standard", kapa_b = 3}`; docs/DECISIONS.md R2).
+        let base = merged.clone();
         let mut config: ExperimentConfig =
             lcs_core::field_path::deserialize(merged).map_err(|(path, e)| Error::Parse {
                 format,
-                message: format!("field '{path}': {e}"),
+                message: format!(
+                    "field '{path}': {e}{}",
+                    kept_kind_hint(&given, &base, &path, &e)
+                ),
             })?;
+        // A strength-only field the text sets over an XCS slot is read by nothing: refused by
+        // name (docs/DECISIONS.md R3). The base is what the text was merged over.
+        let null = Value::Null;
+        for id in LcsId::ALL {
+            let pointer = format!("/lcs/{}", id.name());
+            if let Some(over) = given.pointer(&pointer) {
+                let base = preset_value.pointer(&pointer).unwrap_or(&null);
+                config
+                    .lcs
+                    .get(id)
+                    .refuse_strength_only(over, base, "the slot's")
+                    .map_err(|e| lcs_error(&format!("lcs.{}", id.name()), e))?;
+            }
+        }
+        if let Some(over) = given.pointer("/environment/lcs") {
+            let base = serde_json::to_value(crate::trials::EnvironmentConfig::default().lcs)
+                .expect("the default learner serialises");
+            config
+                .environment
+                .lcs
+                .refuse_strength_only(over, &base, "the environment's")
+                .map_err(|e| lcs_error("environment.lcs", e))?;
+        }
         // The slots' shapes are the task's message and output widths. A width some sensor
         // profile gives the slot is refitted (a complete config written under one profile stays
         // loadable under another); any other value is an error.
@@ -672,6 +703,38 @@ fn take_preset(value: &mut Value) -> Result<Preset, Error> {
     })
 }
 
+/// For a key refused in a kind-tagged section whose `kind` the text did not give (a TOML
+/// `[lcs.l1.tax.rule]` holding only `kapa_b = 3.0`): which kind the section kept from the base,
+/// so that the error says why the key does not belong there. Empty otherwise.
+fn kept_kind_hint(given: &Value, base: &Value, path: &str, message: &str) -> String {
+    if !message.contains("unknown field") {
+        return String::new();
+    }
+    // The path names the refused key (`lcs.l1.tax.rule.kapa_b`) or its section; the deepest
+    // section on it that has a `kind` in the base but none in the text is the one meant.
+    let (mut g, mut b) = (Some(given), Some(base));
+    let mut kept = None;
+    for key in path.split('.') {
+        if let (Some(Value::Object(go)), Some(Value::String(kind))) =
+            (g, b.and_then(|b| b.get("kind")))
+        {
+            kept = (!go.contains_key("kind")).then(|| kind.clone());
+        }
+        (g, b) = (g.and_then(|v| v.get(key)), b.and_then(|v| v.get(key)));
+    }
+    if let (Some(Value::Object(go)), Some(Value::String(kind))) = (g, b.and_then(|b| b.get("kind")))
+    {
+        kept = (!go.contains_key("kind")).then(|| kind.clone());
+    }
+    match kept {
+        Some(kind) => format!(
+            " (the text gives no `kind` here, so the section keeps the base config's \
+             kind \"{kind}\"; name the kind the field belongs to)"
+        ),
+        None => String::new(),
+    }
+}
+
 /// Deep-merge `over` into `base` (kind-tagged objects whose kind changes are replaced
 /// wholesale): lcs-core's, the one merge of config texts.
 pub use lcs_core::config::merge;
@@ -769,7 +832,9 @@ mod tests {
 
     #[test]
     fn toml_and_json_agree() {
+        // The thesis's strength-based slots: `ga` is read there (an XCS slot refuses it, R3).
         let toml = r#"
+            preset = "thesis"
             l1_flag_required = true
             controller = "random"
             [schedule]
@@ -781,7 +846,7 @@ mod tests {
             [lcs.l2.ga]
             p_mut = 0.05
         "#;
-        let json = r#"{"l1_flag_required": true, "controller": "random",
+        let json = r#"{"preset": "thesis", "l1_flag_required": true, "controller": "random",
             "schedule": {"profile": "thesis"}, "reward": {"kind": "enhanced"},
             "world": {"p_danger": 0.05}, "lcs": {"l2": {"ga": {"p_mut": 0.05}}}}"#;
         let a = ExperimentConfig::from_toml_str(toml).unwrap();
@@ -801,10 +866,203 @@ mod tests {
         assert!(e.to_string().contains("recordin"), "{e}");
     }
 
+    /// A key beside a parameterless kind, with and without `kind` in the text, is refused by
+    /// name in JSON and TOML (issue 21; docs/DECISIONS.md R2).
+    #[test]
+    fn keys_beside_a_parameterless_kind_are_refused() {
+        for text in [
+            r#"{"lcs": {"l1": {"tax": {"rule": {"kind": "standard", "kapa_b": 3.0}}}}}"#,
+            r#"{"preset": "thesis", "lcs": {"l1": {"tax": {"rule": {"kapa_b": 3.0}}}}}"#,
+        ] {
+            let e = ExperimentConfig::from_json_str(text)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("field 'lcs.l1.tax.rule.kapa_b'"), "{e}");
+            assert!(e.contains("unknown field `kapa_b`"), "{e}");
+        }
+        let e = ExperimentConfig::from_toml_str("[lcs.l1.tax.rule]\nkapa_b = 3.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("field 'lcs.l1.tax.rule.kapa_b': unknown field `kapa_b`")
+                && e.contains("keeps the base config's kind \"standard\""),
+            "{e}"
+        );
+        let e = ExperimentConfig::from_toml_str(
+            "[lcs.l1.tax.rule]\nkind = \"standard\"\nkapa_b = 3.0\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("unknown field `kapa_b`"), "{e}");
+        assert!(!e.contains("keeps the base"), "kind given: {e}");
+        // Every parameterless kind of every tagged section, and the kinds with parameters.
+        for (section, kind) in [
+            ("auction.rule", "standard"),
+            ("auction.rule", "specificity"),
+            ("auction.rule", "necessity"),
+            ("auction.selection", "max"),
+            ("payment.rule", "gated"),
+            ("covering", "none"),
+            ("covering", "cover_effector"),
+            ("ga.trigger", "never"),
+            ("ga.scope", "match_set"),
+            ("ga.crossover", "uniform"),
+            ("ga.child_strength", "population_mean"),
+            ("oscillation", "off"),
+            ("tax.rule", "enhanced"),
+            ("ga.trigger", "period"),
+        ] {
+            let mut v = serde_json::json!({"kind": kind, "typo": 1});
+            for key in section.rsplit('.') {
+                v = serde_json::json!({ key: v });
+            }
+            let text = serde_json::json!({"preset": "thesis", "lcs": {"l2": v}}).to_string();
+            let e = ExperimentConfig::from_json_str(&text)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!("field 'lcs.l2.{section}.typo'")) && e.contains("`typo`"),
+                "{section} {kind}: {e}"
+            );
+        }
+        let e = ExperimentConfig::from_json_str(
+            r#"{"schedule": {"worlds": {"kind": "fixed", "per": "run"}}}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("schedule.worlds") && e.contains("`per`"), "{e}");
+        for (algorithm, fields) in [
+            (r#"{"kind": "strength", "beta": 0.2}"#, "beta"),
+            (r#"{"kind": "xcs", "bid_tax": 0.5}"#, "bid_tax"),
+            (
+                r#"{"kind": "xcs", "selection": {"kind": "roulette", "tau": 0.4}}"#,
+                "tau",
+            ),
+        ] {
+            let text = format!(r#"{{"lcs": {{"c1": {{"algorithm": {algorithm}}}}}}}"#);
+            let e = ExperimentConfig::from_json_str(&text)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("field 'lcs.c1.algorithm") && e.contains(&format!("`{fields}`")),
+                "{e}"
+            );
+        }
+    }
+
+    /// A strength-only field the text sets over an XCS slot is refused with its path and why;
+    /// the same over a strength slot, a complete config (which repeats the preset's values)
+    /// and XCS's own fields are accepted (docs/DECISIONS.md R3).
+    #[test]
+    fn strength_only_fields_over_an_xcs_slot_are_refused() {
+        let default = ExperimentConfig::default();
+        assert!(matches!(
+            default.lcs.l1.algorithm,
+            lcs_core::Algorithm::Xcs(_)
+        ));
+        for (text, field) in [
+            (
+                r#"{"lcs": {"l1": {"tax": {"bid_tax": 0.5}}}}"#,
+                "lcs.l1.tax.bid_tax",
+            ),
+            (
+                r#"{"lcs": {"l1": {"strength_min": -1.0}}}"#,
+                "lcs.l1.strength_min",
+            ),
+            (
+                r#"{"lcs": {"l1": {"auction": {"bid_sigma": 0.2}}}}"#,
+                "lcs.l1.auction.bid_sigma",
+            ),
+            (
+                r#"{"lcs": {"l1": {"payment": {"across_problems": true}}}}"#,
+                "lcs.l1.payment.across_problems",
+            ),
+            (
+                r#"{"lcs": {"l1": {"covering": {"kind": "none"}}}}"#,
+                "lcs.l1.covering.kind",
+            ),
+            (
+                r#"{"lcs": {"l1": {"oscillation": {"kind": "mutespec"}}}}"#,
+                "lcs.l1.oscillation.kind",
+            ),
+            // A slot made XCS by the text itself.
+            (
+                r#"{"preset": "thesis", "lcs": {"l2": {"algorithm": {"kind": "xcs"}, "ga": {"p_mut": 0.5}}}}"#,
+                "lcs.l2.ga.p_mut",
+            ),
+            (
+                r#"{"environment": {"kind": "multiplexer", "lcs": {"tax": {"bid_tax": 0.5}}}}"#,
+                "environment.lcs.tax.bid_tax",
+            ),
+        ] {
+            let e = ExperimentConfig::from_json_str(text)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains(&format!("config field '{field}'"))
+                    && e.contains("algorithm is xcs")
+                    && e.contains("kind = \"strength\""),
+                "{text}: {e}"
+            );
+        }
+        let e = ExperimentConfig::from_toml_str("[lcs.l1.tax]\nbid_tax = 0.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'lcs.l1.tax.bid_tax' = 0.5: the slot's algorithm is xcs, which has no bid or life tax"),
+            "{e}"
+        );
+        // Over a strength slot the same field is read, and accepted.
+        let c = ExperimentConfig::from_json_str(
+            r#"{"preset": "thesis", "lcs": {"l1": {"tax": {"bid_tax": 0.5}}}}"#,
+        )
+        .unwrap();
+        assert_eq!(c.lcs.l1.tax.bid_tax, 0.5);
+        // A complete config of every preset reads back (its strength-only values are the
+        // preset's own), and the XCS slot's own fields are still set freely.
+        for preset in [
+            Preset::Default,
+            Preset::Xcs,
+            Preset::Strength,
+            Preset::Thesis,
+        ] {
+            let c = preset.config();
+            let mut v: Value = serde_json::from_str(&c.to_json()).unwrap();
+            v["preset"] = serde_json::to_value(preset).unwrap();
+            assert_eq!(ExperimentConfig::from_json_str(&v.to_string()).unwrap(), c);
+        }
+        let c = ExperimentConfig::from_json_str(
+            r#"{"lcs": {"l1": {"population": 200, "p_general": 0.4, "algorithm": {"kind": "xcs", "beta": 0.1}}}}"#,
+        )
+        .unwrap();
+        assert_eq!(c.lcs.l1.population, 200);
+    }
+
+    /// The parameterless kinds still read and write as `{"kind": "..."}` alone.
+    #[test]
+    fn parameterless_kinds_keep_their_text() {
+        let c = ExperimentConfig::thesis();
+        let v: Value = serde_json::from_str(&c.to_json()).unwrap();
+        assert_eq!(
+            v["lcs"]["l1"]["tax"]["rule"],
+            serde_json::json!({"kind": "standard"})
+        );
+        assert_eq!(
+            v["lcs"]["l1"]["covering"],
+            serde_json::json!({"kind": "none"})
+        );
+        assert_eq!(
+            v["lcs"]["l1"]["algorithm"],
+            serde_json::json!({"kind": "strength"})
+        );
+    }
+
     #[test]
     fn sub_config_errors_carry_their_path() {
-        let e = ExperimentConfig::from_json_str(r#"{"lcs": {"l1": {"ga": {"p_mut": 1.5}}}}"#)
-            .unwrap_err();
+        let e = ExperimentConfig::from_json_str(
+            r#"{"preset": "thesis", "lcs": {"l1": {"ga": {"p_mut": 1.5}}}}"#,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "config field 'lcs.l1.ga.p_mut' = 1.5: expected a probability in [0, 1]"

@@ -19,12 +19,17 @@ use crate::xcs::XcsConfig;
 /// the other fields) or XCS, whose parameters all live in the variant
 /// (`{ kind = "xcs", beta = 0.2, ... }`; the shared fields condition_len, action_len, population
 /// = N, p_general = P# and initial_rules apply to both).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Algorithm {
-    #[default]
-    Strength,
+    Strength {},
     Xcs(XcsConfig),
+}
+
+impl Default for Algorithm {
+    fn default() -> Self {
+        Algorithm::Strength {}
+    }
 }
 
 impl Algorithm {
@@ -99,8 +104,8 @@ impl Default for LcsConfig {
             },
             ga: GaConfig {
                 trigger: GaTrigger::Period { period: 1_000 },
-                scope: GaScope::MatchSetParents,
-                crossover: Crossover::TwoPoint,
+                scope: GaScope::MatchSetParents {},
+                crossover: Crossover::TwoPoint {},
                 child_strength: ChildStrength::Fraction { fraction: 0.5 },
                 ..scs.ga
             },
@@ -120,46 +125,46 @@ impl LcsConfig {
         LcsConfig {
             condition_len: 4,
             action_len: 4,
-            algorithm: Algorithm::Strength,
+            algorithm: Algorithm::Strength {},
             population: 100,
             p_general: 0.2,
             initial_strength: 10.0,
             strength_min: 0.1,
             initial_rules: Vec::new(),
             auction: AuctionConfig {
-                rule: AuctionRule::Standard,
+                rule: AuctionRule::Standard {},
                 cbid: 0.1,
                 bid_sigma: 0.075,
                 bid1: 1.0,
                 bid2: 0.0,
                 ebid1: 1.0,
                 ebid2: 0.0,
-                selection: Selection::Max,
-                frozen_selection: Selection::Max,
+                selection: Selection::Max {},
+                frozen_selection: Selection::Max {},
             },
             tax: TaxConfig {
-                rule: TaxRule::Standard,
+                rule: TaxRule::Standard {},
                 bid_tax: 0.01,
                 life_tax: 0.001,
             },
             payment: PaymentConfig {
-                rule: crate::bucket_brigade::PaymentRule::Standard,
+                rule: crate::bucket_brigade::PaymentRule::Standard {},
                 bucket_brigade: true,
                 across_problems: true,
             },
-            covering: Covering::None,
+            covering: Covering::None {},
             ga: GaConfig {
                 trigger: GaTrigger::Period { period: 100 },
-                scope: crate::ga::GaScope::Population,
-                crossover: crate::ga::Crossover::ScsSites,
-                child_strength: crate::ga::ChildStrength::ParentsMean,
+                scope: crate::ga::GaScope::Population {},
+                crossover: crate::ga::Crossover::ScsSites {},
+                child_strength: crate::ga::ChildStrength::ParentsMean {},
                 proportion_select: 0.2,
                 p_mut: 0.02,
                 p_cross: 1.0,
                 crowding_factor: 3,
                 crowding_subpop: 3,
             },
-            oscillation: Oscillation::Off,
+            oscillation: Oscillation::Off {},
         }
     }
 }
@@ -181,7 +186,7 @@ impl LcsConfig {
         let words = (self.condition_len as u128).div_ceil(64);
         let history = match self.oscillation {
             Oscillation::Mutespec { window, .. } => window as u128 * (8 * words + 1),
-            Oscillation::Off => 0,
+            Oscillation::Off {} => 0,
         };
         let row = 16 * words + ROW_BYTES as u128 + history;
         u64::try_from(row.saturating_mul(self.population as u128)).unwrap_or(u64::MAX)
@@ -234,13 +239,45 @@ impl LcsConfig {
     pub fn from_json_over(json: &str, base: &LcsConfig) -> Result<Self, Error> {
         let over: serde_json::Value =
             serde_json::from_str(json).map_err(|e| Error::Json(e.to_string()))?;
-        let mut merged = serde_json::to_value(base).expect("LcsConfig serializes");
-        merge(&mut merged, over);
+        let base = serde_json::to_value(base).expect("LcsConfig serializes");
+        let mut merged = base.clone();
+        merge(&mut merged, over.clone());
         // The path names the field of a wrong type or an unknown key (`ga.p_mut`).
         let config: LcsConfig = crate::field_path::deserialize(merged)
             .map_err(|(path, e)| Error::Json(format!("field '{path}': {e}")))?;
+        config.refuse_strength_only(&over, &base, "the")?;
         config.validate()?;
         Ok(config)
+    }
+
+    /// Refuse a config text `over` that, over `base` (both JSON), sets a field only the
+    /// strength-based system reads while this (the merged) config's algorithm is XCS: such a
+    /// field would be read by nothing and still change the run cache's key (docs/DECISIONS.md
+    /// R3). A complete config repeats the base's values and passes; the error names the first
+    /// field that differs (`tax.bid_tax`) and says `{whose} algorithm is xcs` ("the", "the
+    /// slot's").
+    pub fn refuse_strength_only(
+        &self,
+        over: &serde_json::Value,
+        base: &serde_json::Value,
+        whose: &str,
+    ) -> Result<(), Error> {
+        if !matches!(self.algorithm, Algorithm::Xcs(_)) {
+            return Ok(());
+        }
+        for (key, why) in STRENGTH_ONLY {
+            let Some(given) = over.get(key) else { continue };
+            if let Some((field, value)) = first_difference(given, base.get(key), key.to_string()) {
+                return Err(Error::Config {
+                    field,
+                    message: format!(
+                        "{value}: {whose} algorithm is xcs, which {why}; this field applies \
+                         to algorithm kind = \"strength\""
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     pub fn to_json(&self) -> String {
@@ -435,7 +472,9 @@ impl LcsConfig {
 impl LcsConfig {
     fn validate_auction_rule(&self) -> Result<(), Error> {
         match self.auction.rule {
-            AuctionRule::Standard | AuctionRule::Specificity | AuctionRule::Necessity => Ok(()),
+            AuctionRule::Standard {} | AuctionRule::Specificity {} | AuctionRule::Necessity {} => {
+                Ok(())
+            }
             AuctionRule::EffectiveBidBias { power, br_min } => {
                 non_negative("auction.rule.power", power)?;
                 if !(br_min > 0.0 && br_min <= 1.0) {
@@ -502,6 +541,54 @@ impl LcsConfig {
             }
         }
         Ok(())
+    }
+}
+
+/// The fields of [`LcsConfig`] that only the strength-based system reads, and why XCS reads
+/// none of them (its own settings are in `algorithm`; docs/DECISIONS.md R3). XCS does read
+/// `condition_len`, `action_len`, `population`, `p_general` and `initial_rules`.
+pub const STRENGTH_ONLY: [(&str, &str); 8] = [
+    (
+        "initial_strength",
+        "has no strength (a new classifier starts from algorithm.p_i, epsilon_i and f_i)",
+    ),
+    ("strength_min", "has no strength to floor"),
+    (
+        "auction",
+        "holds no auction (it acts on its prediction array)",
+    ),
+    ("tax", "has no bid or life tax"),
+    (
+        "payment",
+        "has no bucket brigade (its payoff is algorithm.gamma's Q-learning update)",
+    ),
+    ("covering", "covers by its own rule (algorithm.theta_mna)"),
+    ("ga", "runs its own GA (algorithm.theta_ga, chi, mu)"),
+    ("oscillation", "has no oscillation remedy"),
+];
+
+/// The first leaf of `given` (at `path`) that `base` does not hold with the same value:
+/// `(path, given value)`. Numbers compare by value (`1` equals `1.0`).
+fn first_difference(
+    given: &serde_json::Value,
+    base: Option<&serde_json::Value>,
+    path: String,
+) -> Option<(String, serde_json::Value)> {
+    use serde_json::Value;
+    match given {
+        Value::Object(fields) => fields.iter().find_map(|(key, value)| {
+            first_difference(
+                value,
+                base.and_then(|b| b.get(key)),
+                format!("{path}.{key}"),
+            )
+        }),
+        Value::Number(g) => match base {
+            Some(Value::Number(b)) if g.as_f64() == b.as_f64() => None,
+            _ => Some((path, given.clone())),
+        },
+        _ if base == Some(given) => None,
+        _ => Some((path, given.clone())),
     }
 }
 

@@ -28,10 +28,10 @@ fn scs_is_the_standard_system_of_b22() {
     // The options added since keep SCS's rule in `scs()` (and in the sub-configs' Defaults,
     // which fill fields a checkpoint's config lacks).
     assert!(c.payment.across_problems);
-    assert_eq!(c.ga.scope, GaScope::Population);
-    assert_eq!(c.ga.crossover, Crossover::ScsSites);
-    assert_eq!(c.ga.child_strength, ChildStrength::ParentsMean);
-    assert_eq!(c.covering, Covering::None);
+    assert_eq!(c.ga.scope, GaScope::Population {});
+    assert_eq!(c.ga.crossover, Crossover::ScsSites {});
+    assert_eq!(c.ga.child_strength, ChildStrength::ParentsMean {});
+    assert_eq!(c.covering, Covering::None {});
     assert_eq!(c.ga, GaConfig::default());
     assert_eq!(c.payment, PaymentConfig::default());
     c.validate().unwrap();
@@ -54,8 +54,8 @@ fn defaults_are_scs_with_the_measured_changes() {
         }
     );
     assert_eq!(c.ga.trigger, GaTrigger::Period { period: 1000 });
-    assert_eq!(c.ga.scope, GaScope::MatchSetParents);
-    assert_eq!(c.ga.crossover, Crossover::TwoPoint);
+    assert_eq!(c.ga.scope, GaScope::MatchSetParents {});
+    assert_eq!(c.ga.crossover, Crossover::TwoPoint {});
     assert_eq!(
         c.ga.child_strength,
         ChildStrength::Fraction { fraction: 0.5 }
@@ -66,7 +66,7 @@ fn defaults_are_scs_with_the_measured_changes() {
     );
     assert_eq!(
         AuctionConfig {
-            frozen_selection: Selection::Max,
+            frozen_selection: Selection::Max {},
             ..c.auction
         },
         scs.auction
@@ -110,7 +110,7 @@ fn partial_json_is_merged_over_the_defaults() {
     let c = LcsConfig::from_json(r#"{"covering": {"kind": "random"}}"#).unwrap();
     assert_eq!(c.covering, Covering::random());
     let c = LcsConfig::from_json(r#"{"ga": {"trigger": {"kind": "never"}}}"#).unwrap();
-    assert_eq!(c.ga.trigger, GaTrigger::Never);
+    assert_eq!(c.ga.trigger, GaTrigger::Never {});
     // Over SCS.
     let c = LcsConfig::from_json_over(r#"{"population": 7}"#, &LcsConfig::scs()).unwrap();
     assert_eq!(
@@ -228,7 +228,7 @@ fn json_reads_tagged_strategies_and_rejects_unknown_keys() {
         r#"{"ga": {"trigger": {"kind": "never"}}, "covering": {"kind": "none"}}"#,
     )
     .unwrap();
-    assert_eq!(c.ga.trigger, GaTrigger::Never);
+    assert_eq!(c.ga.trigger, GaTrigger::Never {});
     assert!(matches!(
         LcsConfig::from_json(r#"{"ga": {"p_mutt": 0.1}}"#),
         Err(Error::Json(_))
@@ -239,6 +239,17 @@ fn json_reads_tagged_strategies_and_rejects_unknown_keys() {
     ));
     let back = LcsConfig::from_json(&c.to_json()).unwrap();
     assert_eq!(back, c);
+    // A key beside a parameterless kind is refused too, with or without the kind in the text
+    // (the merge keeps the default's `standard`).
+    for text in [
+        r#"{"tax": {"rule": {"kind": "standard", "kapa_b": 3}}}"#,
+        r#"{"tax": {"rule": {"kapa_b": 3}}}"#,
+        r#"{"covering": {"kind": "none", "k": 3}}"#,
+        r#"{"algorithm": {"kind": "strength", "beta": 0.2}}"#,
+    ] {
+        let e = LcsConfig::from_json(text).unwrap_err().to_string();
+        assert!(e.contains("unknown field"), "{text}: {e}");
+    }
 }
 
 #[test]
@@ -328,4 +339,49 @@ fn derive_seed_gives_distinct_reproducible_streams() {
     let seeds: std::collections::BTreeSet<u64> = (0..1000).map(|s| derive_seed(12345, s)).collect();
     assert_eq!(seeds.len(), 1000);
     assert_ne!(derive_seed(1, 0), derive_seed(2, 0));
+}
+
+/// A strength-only field written beside an XCS algorithm is refused with its path; a
+/// complete XCS config (which repeats the base's values) and XCS's own fields are read
+/// (docs/DECISIONS.md R3).
+#[test]
+fn strength_only_fields_beside_xcs_are_refused() {
+    for (text, field) in [
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "tax": {"bid_tax": 0.5}}"#,
+            "tax.bid_tax",
+        ),
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "initial_strength": 2}"#,
+            "initial_strength",
+        ),
+        (
+            r#"{"algorithm": {"kind": "xcs"}, "ga": {"trigger": {"kind": "never"}}}"#,
+            "ga.trigger.kind",
+        ),
+    ] {
+        match LcsConfig::from_json(text) {
+            Err(Error::Config { field: f, message }) => {
+                assert_eq!(f, field, "{text}");
+                assert!(message.contains("the algorithm is xcs"), "{message}");
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    let mut xcs = LcsConfig::default();
+    xcs.algorithm = lcs_core::Algorithm::xcs();
+    assert_eq!(LcsConfig::from_json(&xcs.to_json()).unwrap(), xcs);
+    let c = LcsConfig::from_json(
+        r#"{"algorithm": {"kind": "xcs"}, "population": 50, "p_general": 0.5}"#,
+    )
+    .unwrap();
+    assert_eq!((c.population, c.p_general), (50, 0.5));
+    // Beside the strength-based system the same field is read.
+    assert_eq!(
+        LcsConfig::from_json(r#"{"tax": {"bid_tax": 0.5}}"#)
+            .unwrap()
+            .tax
+            .bid_tax,
+        0.5
+    );
 }
