@@ -266,29 +266,40 @@ impl Preset {
         Preset::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// The preset's configuration. `default` is the best measured configuration whose
-    /// learners are classifier systems (docs/DECISIONS.md T3).
-    pub fn config(self) -> ExperimentConfig {
+    /// The preset's data file (`presets/<name>.toml`, read like any config text: merged over
+    /// the preset it names, `thesis` at the root; docs/DECISIONS.md R6).
+    pub const fn text(self) -> &'static str {
         match self {
-            Preset::Thesis => ExperimentConfig::thesis(),
-            Preset::Strength => ExperimentConfig::strength(),
-            Preset::Xcs | Preset::Default => ExperimentConfig::xcs(),
+            Preset::Default => include_str!("../presets/default.toml"),
+            Preset::Thesis => include_str!("../presets/thesis.toml"),
+            Preset::Strength => include_str!("../presets/strength.toml"),
+            Preset::Xcs => include_str!("../presets/xcs.toml"),
         }
+    }
+
+    /// The preset's configuration: `thesis` is the Rust types' defaults
+    /// ([`ExperimentConfig::thesis`]); every other preset is its data file ([`Preset::text`])
+    /// merged over the preset that file names. Read once per process.
+    pub fn config(self) -> ExperimentConfig {
+        static CONFIGS: [std::sync::OnceLock<ExperimentConfig>; Preset::ALL.len()] =
+            [const { std::sync::OnceLock::new() }; Preset::ALL.len()];
+        CONFIGS[self as usize]
+            .get_or_init(|| match self {
+                Preset::Thesis => ExperimentConfig::thesis(),
+                _ => ExperimentConfig::from_preset_text(self.text()).unwrap_or_else(|e| {
+                    panic!("presets/{}.toml (built in): {e}", self.name())
+                }),
+            })
+            .clone()
     }
 }
 
-/// The task of the presets that show the architecture at its best: L2's and L3's messages
-/// carry the infeasible moves, the coordinators read the detectors (docs/DECISIONS.md T1).
-pub const FEASIBLE_SENSED: TaskConfig = TaskConfig {
-    sensors: crate::task::SensorProfile::Feasible,
-    l1_mask: false,
-    coordinator_inputs: crate::task::CoordinatorInputs::Sensors,
-    judge: crate::task::Judge::Local,
-};
-
 /// One experiment run's configuration.
+// A field a text leaves out is its preset's (`from_value` merges every text over one); serde's
+// own default, for a field missing from a stored complete config, is the root's, `thesis`: the
+// default preset is itself read through serde, so it cannot be its own fallback.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default = "ExperimentConfig::thesis", deny_unknown_fields)]
 pub struct ExperimentConfig {
     /// What each slot senses and how the coordinators are fed.
     pub task: TaskConfig,
@@ -338,138 +349,22 @@ impl ExperimentConfig {
         }
     }
 
-    /// The `strength` preset (see [`Preset::Strength`]): S11's system with S12's changes.
-    ///
-    /// S12 (docs/DECISIONS.md): the low levels' frozen winners are drawn on their record of
-    /// rewarded wins (`reward_rate`, S9) instead of their strength, because a rule that was
-    /// never tried, or punished once, keeps most of its strength (the bid tax moves every
-    /// bidder's strength alike); L1 holds one fully specific rule per message and output
-    /// (covering with every output, no GA) with optimistic strengths (S0 = 12 above the
-    /// steady state R+/cbid = 10 of a correct rule without the bid tax, so that learning
-    /// tries every output of a message, as the table reference does); L2 starts from fully
-    /// specific random rules among 8,000 (random general rules answered the messages they
-    /// were never tried on); the coordinators draw their frozen winner by roulette 6; and 2%
-    /// of the low levels' test-phase outputs are random (the table's and XCS's 1%).
+    /// The `strength` preset (see [`Preset::Strength`]; `presets/strength.toml`).
     pub fn strength() -> ExperimentConfig {
-        use lcs_core::auction::Selection;
-        use lcs_core::covering::Covering;
-        use lcs_core::ga::GaTrigger;
-        let mut c = ExperimentConfig::strength_s11();
-        for id in LcsId::ALL {
-            let slot = c.lcs.get_mut(id);
-            slot.auction.frozen_selection = match id {
-                LcsId::L1 => Selection::RewardRate { power: Some(8.0) },
-                LcsId::L2 | LcsId::L3 => Selection::RewardRate { power: Some(16.0) },
-                LcsId::C1 | LcsId::C2 => Selection::Roulette { power: 6.0 },
-            };
-            if !id.is_coordinator() {
-                c.learners.get_mut(id).test_p_random = 0.02;
-            }
-        }
-        let l1 = &mut c.lcs.l1;
-        l1.population = 2_000;
-        l1.p_general = 0.0;
-        l1.initial_strength = 12.0;
-        l1.tax.bid_tax = 0.0;
-        l1.auction.bid_sigma = 0.0;
-        l1.ga.trigger = GaTrigger::Never {};
-        if let Covering::MultiAction { k, p_dont_care, .. } = &mut l1.covering {
-            *k = Some(16);
-            *p_dont_care = 0.0;
-        }
-        let l2 = &mut c.lcs.l2;
-        l2.population = 8_000;
-        l2.p_general = 0.0;
-        c
+        Preset::Strength.config()
     }
 
-    /// S11's `strength` preset, the base of S12's and of the `xcs` preset.
-    fn strength_s11() -> ExperimentConfig {
-        use lcs_core::auction::Selection;
-        use lcs_core::covering::Covering;
-        use lcs_core::ga::GaTrigger;
-        let task = FEASIBLE_SENSED;
-        let slot = |id: LcsId| {
-            let (condition_len, action_len) = LcsConfigs::shape(&task, id);
-            let base = LcsConfig::default();
-            let mut c = LcsConfig {
-                condition_len,
-                action_len,
-                population: match id {
-                    LcsId::L1 => 300,
-                    LcsId::L2 | LcsId::L3 => 4_000,
-                    LcsId::C1 | LcsId::C2 => 30,
-                },
-                ..base.clone()
-            };
-            c.payment.bucket_brigade = false;
-            // Frozen roulette (D8: a deterministic frozen robot livelocks), steeper in the
-            // low levels, whose match sets hold rules of every output (DECISIONS S11).
-            let power = if id.is_coordinator() { 2.0 } else { 6.0 };
-            c.auction.frozen_selection = Selection::Roulette { power };
-            if matches!(id, LcsId::L2 | LcsId::L3) {
-                c.covering = match base.covering {
-                    Covering::MultiAction {
-                        weak_match_phi,
-                        weak_match_of,
-                        ..
-                    } => Covering::MultiAction {
-                        k: Some(16),
-                        p_dont_care: 0.0,
-                        weak_match_phi,
-                        weak_match_of,
-                    },
-                    other => other,
-                };
-                c.ga.trigger = GaTrigger::Never {};
-                c.auction.bid_sigma = 0.0;
-            }
-            c
-        };
-        ExperimentConfig {
-            task,
-            lcs: LcsConfigs {
-                l1: slot(LcsId::L1),
-                l2: slot(LcsId::L2),
-                l3: slot(LcsId::L3),
-                c1: slot(LcsId::C1),
-                c2: slot(LcsId::C2),
-            },
-            ..ExperimentConfig::thesis()
-        }
-    }
-
-    /// The `xcs` preset (see [`Preset::Xcs`]; docs/DECISIONS.md X7 has what was measured).
+    /// The `xcs` preset (see [`Preset::Xcs`]; `presets/xcs.toml`; docs/DECISIONS.md X7 has what
+    /// was measured).
     pub fn xcs() -> ExperimentConfig {
-        use lcs_core::xcs::XcsConfig;
-        let mut c = ExperimentConfig::strength_s11();
-        for id in LcsId::ALL {
-            let coordinator = id.is_coordinator();
-            let slot = c.lcs.get_mut(id);
-            slot.population = match id {
-                LcsId::L1 => 2_000,
-                LcsId::L2 | LcsId::L3 => 4_000,
-                LcsId::C1 | LcsId::C2 => 200,
-            };
-            if !coordinator {
-                slot.p_general = 0.0;
-            }
-            slot.algorithm = lcs_core::config::Algorithm::Xcs(XcsConfig {
-                gamma: 0.0,
-                do_ga: coordinator,
-                do_ga_subsumption: false,
-                do_action_set_subsumption: false,
-                exploit_tolerance: 0.2,
-                frozen_p_explr: 0.01,
-                // The cycle X7 measured (ε after p, GA children with as 1), kept until the
-                // robot is remeasured with lcs-core's G1/G3 defaults (docs/DECISIONS.md G4).
-                error_update: lcs_core::xcs::ErrorUpdate::UpdatedPrediction,
-                inherit_action_set_size: false,
-                ..XcsConfig::default()
-            });
-            c.learners.get_mut(id).explore_rate = 0.5;
-        }
-        c
+        Preset::Xcs.config()
+    }
+
+    /// A built-in preset's data file: its `preset` (the base it names) merged with the rest, read
+    /// as a user's text is but for the strength-only check (docs/DECISIONS.md R3), which a
+    /// preset, being the base that check compares with, does not need.
+    fn from_preset_text(text: &str) -> Result<Self, Error> {
+        Self::from_value(toml_value(text)?, "TOML", false)
     }
 
     /// Parse JSON given over the defaults (see the module docs), then validate.
@@ -478,20 +373,12 @@ impl ExperimentConfig {
             format: "JSON",
             message: e.to_string(),
         })?;
-        Self::from_value(value, "JSON")
+        Self::from_value(value, "JSON", true)
     }
 
     /// Parse TOML given over the defaults, then validate.
     pub fn from_toml_str(text: &str) -> Result<Self, Error> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| Error::Parse {
-            format: "TOML",
-            message: e.to_string(),
-        })?;
-        let value = serde_json::to_value(table).map_err(|e| Error::Parse {
-            format: "TOML",
-            message: e.to_string(),
-        })?;
-        Self::from_value(value, "TOML")
+        Self::from_value(toml_value(text)?, "TOML", true)
     }
 
     /// Read a `.json` or `.toml` file (by extension; anything else is read as TOML).
@@ -514,7 +401,13 @@ impl ExperimentConfig {
         }
     }
 
-    fn from_value(mut value: Value, format: &'static str) -> Result<Self, Error> {
+    /// `value` merged over the preset it names; `strength_only_check`: refuse a strength-only
+    /// field set over an XCS slot (docs/DECISIONS.md R3).
+    fn from_value(
+        mut value: Value,
+        format: &'static str,
+        strength_only_check: bool,
+    ) -> Result<Self, Error> {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
         let given = value.clone();
@@ -543,26 +436,28 @@ impl ExperimentConfig {
             })?;
         // A strength-only field the text sets over an XCS slot is read by nothing: refused by
         // name (docs/DECISIONS.md R3). The base is what the text was merged over.
-        let null = Value::Null;
-        for id in LcsId::ALL {
-            let pointer = format!("/lcs/{}", id.name());
-            if let Some(over) = given.pointer(&pointer) {
-                let base = preset_value.pointer(&pointer).unwrap_or(&null);
-                config
-                    .lcs
-                    .get(id)
-                    .refuse_strength_only(over, base, "the slot's")
-                    .map_err(|e| lcs_error(&format!("lcs.{}", id.name()), e))?;
+        if strength_only_check {
+            let null = Value::Null;
+            for id in LcsId::ALL {
+                let pointer = format!("/lcs/{}", id.name());
+                if let Some(over) = given.pointer(&pointer) {
+                    let base = preset_value.pointer(&pointer).unwrap_or(&null);
+                    config
+                        .lcs
+                        .get(id)
+                        .refuse_strength_only(over, base, "the slot's")
+                        .map_err(|e| lcs_error(&format!("lcs.{}", id.name()), e))?;
+                }
             }
-        }
-        if let Some(over) = given.pointer("/environment/lcs") {
-            let base = serde_json::to_value(crate::trials::EnvironmentConfig::default().lcs)
-                .expect("the default learner serialises");
-            config
-                .environment
-                .lcs
-                .refuse_strength_only(over, &base, "the environment's")
-                .map_err(|e| lcs_error("environment.lcs", e))?;
+            if let Some(over) = given.pointer("/environment/lcs") {
+                let base = serde_json::to_value(crate::trials::EnvironmentConfig::default().lcs)
+                    .expect("the default learner serialises");
+                config
+                    .environment
+                    .lcs
+                    .refuse_strength_only(over, &base, "the environment's")
+                    .map_err(|e| lcs_error("environment.lcs", e))?;
+            }
         }
         // The slots' shapes are the task's message and output widths. A width some sensor
         // profile gives the slot is refitted (a complete config written under one profile stays
@@ -686,6 +581,18 @@ impl ExperimentConfig {
     }
 }
 
+/// A TOML text as the JSON value the config readers merge.
+fn toml_value(text: &str) -> Result<Value, Error> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| Error::Parse {
+        format: "TOML",
+        message: e.to_string(),
+    })?;
+    serde_json::to_value(table).map_err(|e| Error::Parse {
+        format: "TOML",
+        message: e.to_string(),
+    })
+}
+
 /// Remove and parse the top-level `preset` key (absent = the default preset).
 fn take_preset(value: &mut Value) -> Result<Preset, Error> {
     let Some(v) = value.as_object_mut().and_then(|o| o.remove("preset")) else {
@@ -807,7 +714,14 @@ mod tests {
     fn xcs_preset_puts_xcs_in_every_slot() {
         let c = ExperimentConfig::from_json_str(r#"{"preset": "xcs"}"#).unwrap();
         assert_eq!(c, ExperimentConfig::xcs());
-        assert_eq!(c.task, FEASIBLE_SENSED);
+        assert_eq!(
+            c.task,
+            TaskConfig {
+                sensors: crate::task::SensorProfile::Feasible,
+                coordinator_inputs: crate::task::CoordinatorInputs::Sensors,
+                ..TaskConfig::THESIS
+            }
+        );
         for id in LcsId::ALL {
             let lcs_core::Algorithm::Xcs(x) = c.lcs.get(id).algorithm else {
                 panic!("{id} is not XCS")

@@ -31,7 +31,7 @@ from .commands import (
     cmd_sweep,
     cmd_test,
 )
-from .explain import cmd_config
+from .explain import cmd_config, cmd_config_show
 from .references import REFERENCES
 from .trials import ENVIRONMENTS
 
@@ -273,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     conf = sub.add_parser(
         "config",
-        help="explain a config field: its meaning, default and range (dlcs config explain FIELD)",
+        help="explain a config field (dlcs config explain FIELD) or show a preset whole (dlcs config show)",
         description="What a config field means (the Rust doc comment), its default (the preset's "
         "value) and the range the validation accepts, e.g. `dlcs config explain "
         "lcs.l1.algorithm.beta`; a section lists its fields and kinds.",
@@ -287,6 +287,15 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--config", dest="config_file", type=Path, metavar="FILE.toml",
                     help="explain the values of this config file instead of a preset's")
     ex.set_defaults(func=cmd_config)
+    sh = conf_sub.add_parser("show", help="print a preset's complete config (every field) as TOML",
+                             description="Print the complete config a preset (presets/<name>.toml "
+                             "merged over the thesis's defaults) or a config file resolves to, every "
+                             "field, as TOML (or JSON).")
+    sh.add_argument("--preset", metavar="NAME", help="which preset (default: default; thesis, strength, xcs)")
+    sh.add_argument("--config", dest="config_file", type=Path, metavar="FILE.toml",
+                    help="show what this config file resolves to instead")
+    sh.add_argument("--json", action="store_true", help="JSON instead of TOML")
+    sh.set_defaults(func=cmd_config_show)
     return parser
 
 

@@ -482,4 +482,22 @@ def cmd_config(args: Any) -> int:
     return 0
 
 
+def cmd_config_show(args: Any) -> int:
+    """`dlcs config show`: print a preset's (or a config file's) complete config, every field."""
+    import tomli_w
+
+    from ._config_base import _drop_none, to_dict
+    from .config import ExperimentConfig
+
+    if getattr(args, "config_file", None):
+        cfg = ExperimentConfig.from_toml(args.config_file)
+    else:
+        cfg = ExperimentConfig.preset(args.preset or "default")
+    if args.json:
+        print(cfg.to_json())
+    else:
+        print(tomli_w.dumps(_drop_none(to_dict(cfg))), end="")
+    return 0
+
+
 __all__ = ["FieldDoc", "OtherKind", "explain", "leaf_paths", "other_kinds", "reference_markdown"]

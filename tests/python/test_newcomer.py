@@ -145,6 +145,25 @@ def test_config_explain_of_a_section_lists_fields_and_kinds(capsys: pytest.Captu
     assert thesis.kind == 'kind = "strength"'
 
 
+@pytest.mark.parametrize("preset", ["default", "thesis", "strength", "xcs"])
+def test_config_show_prints_the_preset_whole(preset: str, capsys: pytest.CaptureFixture[str],
+                                             tmp_path: Path) -> None:
+    # The presets are data files merged over the thesis (docs/DECISIONS.md RP1); `config show`
+    # prints what one resolves to, every field, as a TOML file that reads back as the preset.
+    import tomllib
+
+    assert main(["config", "show", "--preset", preset]) == 0
+    text = capsys.readouterr().out
+    data = tomllib.loads(text)
+    assert set(data) >= {"task", "learners", "lcs", "world", "schedule"}
+    assert data["lcs"]["l1"]["algorithm"]["kind"] == ("strength" if preset in ("thesis", "strength") else "xcs")
+    path = tmp_path / "shown.toml"
+    path.write_text(text)
+    assert dlcs.ExperimentConfig.from_toml(path) == dlcs.ExperimentConfig.preset(preset)
+    assert main(["config", "show", "--config", str(path), "--json"]) == 0
+    assert dlcs.ExperimentConfig.from_json(capsys.readouterr().out) == dlcs.ExperimentConfig.preset(preset)
+
+
 def test_config_explain_names_a_misspelt_field(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["config", "explain", "lcs.l1.populaton"]) == 2
     assert "did you mean 'population'" in capsys.readouterr().err
