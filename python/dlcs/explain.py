@@ -23,6 +23,7 @@ from functools import cache
 from typing import Any, Iterator
 
 from . import _core
+from ._schema_experiment import ExperimentConfig
 
 ROOT = "ExperimentConfig"
 
@@ -249,7 +250,6 @@ def _range(data: dict[str, Any], path: str, prop: dict[str, Any]) -> str:
 def explain(path: str, config: Any = None, preset: str = "default") -> FieldDoc:
     """The :class:`FieldDoc` of the config field ``path`` (dotted, e.g.
     ``"lcs.l1.algorithm.beta"``) in ``config`` (default: the ``preset``'s config)."""
-    from .config import ExperimentConfig
 
     cfg = config if config is not None else ExperimentConfig.preset(preset)
     data = json.loads(cfg.to_json())
@@ -327,7 +327,6 @@ def _explain(data: dict[str, Any], path: str) -> FieldDoc:
 def leaf_paths(config: Any = None, preset: str = "default") -> Iterator[str]:
     """Every field path of the config, sections first then their fields (the variants the
     config uses)."""
-    from .config import ExperimentConfig
 
     cfg = config if config is not None else ExperimentConfig.preset(preset)
     data = json.loads(cfg.to_json())
@@ -363,7 +362,6 @@ def other_kinds(config: Any = None, preset: str = "default") -> Iterator[OtherKi
     the same name in every slot, with the fields it brings: their meaning from the schema,
     default and range from the Rust core filling and validating a config that takes that kind
     (``{kind = "..."}`` alone; a kind with required fields shows them without a default)."""
-    from .config import ExperimentConfig
 
     cfg = config if config is not None else ExperimentConfig.preset(preset)
     data = json.loads(cfg.to_json())
@@ -406,7 +404,6 @@ def _cell(text: Any) -> str:
 def reference_markdown(preset: str = "default") -> str:
     """The config reference page: one row per field of the preset's config, with meaning,
     default and range (every section's table under its path)."""
-    from .config import ExperimentConfig
 
     cfg = ExperimentConfig.preset(preset)
     data = json.loads(cfg.to_json())
@@ -473,7 +470,6 @@ def reference_markdown(preset: str = "default") -> str:
 
 def cmd_config(args: Any) -> int:
     """`dlcs config explain FIELD`: print the field's meaning, default and range."""
-    from .config import ExperimentConfig
 
     cfg = None
     if getattr(args, "config_file", None):
@@ -487,7 +483,6 @@ def cmd_config_show(args: Any) -> int:
     import tomli_w
 
     from ._config_base import _drop_none, to_dict
-    from .config import ExperimentConfig
 
     if getattr(args, "config_file", None):
         cfg = ExperimentConfig.from_toml(args.config_file)
