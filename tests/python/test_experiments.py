@@ -160,7 +160,9 @@ def test_registry_names_and_numbers() -> None:
 
 
 def test_enhancement_edits_touch_all_five_lcs() -> None:
-    cfg = ExperimentConfig()
+    # The thesis's enhancements are strategies of the strength-based system: on the default
+    # preset's XCS slots they would be read by nothing, and are refused (docs/DECISIONS.md R3).
+    cfg = ExperimentConfig.preset("thesis")
     spec = CONFIGS["TR"]
     assert isinstance(spec, Stage)
     for edit in spec.edits:
@@ -175,6 +177,11 @@ def test_enhancement_edits_touch_all_five_lcs() -> None:
         edit(cfg)
     assert all(getattr(cfg.lcs, k).oscillation.kind == "mutespec" for k in LCS_NAMES)
     cfg.validate()
+    xcs = ExperimentConfig()
+    for edit in spec.edits:
+        edit(xcs)
+    with pytest.raises(ConfigError, match="algorithm is xcs"):
+        xcs.validate()
 
 
 def test_stale_schema_is_detected() -> None:
