@@ -1,22 +1,30 @@
-//! Layout generation (docs/DECISIONS.md W1): one solvable layout per seed from the default
-//! ranges, including its redraws, the solvability check and the layout's validation; and the
-//! distance field towards one point of the default layout.
+//! Layout generation (docs/DECISIONS.md W1, W8): the solvable layouts of the fixed seeds
+//! 0..100 from the default ranges, including their redraws, the solvability checks and the
+//! layouts' validation (throughput in layouts: the time per layout is the mean over these
+//! seeds); the robot grid and the distance field towards one point of the default layout.
+//!
+//! `cargo bench -p sim2d --bench generate`
 
 use std::hint::black_box;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sim2d::navigation::{DistanceField, Grid};
 use sim2d::{GeneratorConfig, Layout, Vector, generate};
 
+const SEEDS: u64 = 100;
+
 fn generation(c: &mut Criterion) {
     let cfg = GeneratorConfig::default();
-    let mut seed = 0u64;
-    c.bench_function("generate_layout", |b| {
+    let mut group = c.benchmark_group("generate");
+    group.throughput(Throughput::Elements(SEEDS));
+    group.bench_function("layouts_of_seeds_0_to_100", |b| {
         b.iter(|| {
-            seed += 1;
-            black_box(generate(&cfg, seed).unwrap())
+            for seed in 0..SEEDS {
+                black_box(generate(&cfg, black_box(seed)).unwrap());
+            }
         })
     });
+    group.finish();
     let layout = Layout::default();
     c.bench_function("robot_grid_default_layout", |b| {
         b.iter(|| black_box(Grid::for_robot(black_box(&layout), true, 0.35)))

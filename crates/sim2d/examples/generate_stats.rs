@@ -1,7 +1,8 @@
-//! Figures of the layout generator (docs/DECISIONS.md W1): for seeds 0..N (default 1,000), the
-//! draws per solvable layout, the obstacle mix, and the CPU time per layout (this thread's time
+//! Figures of the layout generator (docs/DECISIONS.md W1, W8): for seeds 0..N (default 1,000),
+//! the draws per solvable layout, the obstacle mix, the CPU time per layout (this thread's time
 //! on the CPU from /proc/self/schedstat where it exists, so a loaded machine does not inflate
-//! it; else wall time).
+//! it; else wall time), and the distribution over seeds of each seed's generation time (wall,
+//! the least of 3 repeats, so that a preemption does not count as generation).
 //!
 //! `cargo run --release -p sim2d --example generate_stats [N]`
 
@@ -35,6 +36,19 @@ fn main() {
     }
     let wall = t0.elapsed().as_secs_f64();
     let cpu = c0.zip(cpu_ns()).map(|(a, b)| (b - a) as f64 * 1e-9);
+    let mut times: Vec<f64> = (0..n)
+        .map(|seed| {
+            (0..3)
+                .map(|_| {
+                    let t = Instant::now();
+                    std::hint::black_box(generate_counting(&cfg, seed).expect("solvable"));
+                    t.elapsed().as_secs_f64()
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| 1e3 * times[((q * n as f64).ceil() as usize).clamp(1, times.len()) - 1];
     println!("{n} seeds: all solvable");
     println!(
         "draws per layout: mean {:.2}, max {max_draws}",
@@ -50,4 +64,11 @@ fn main() {
         println!("CPU time per layout: {:.3} ms", cpu * 1e3 / n as f64);
     }
     println!("wall time per layout: {:.3} ms", wall * 1e3 / n as f64);
+    println!(
+        "per seed (least of 3): mean {:.3} ms, median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+        1e3 * times.iter().sum::<f64>() / n as f64,
+        at(0.5),
+        at(0.99),
+        at(1.0)
+    );
 }

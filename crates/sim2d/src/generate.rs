@@ -435,19 +435,34 @@ fn solvable_on(layout: &Layout, grid: &Grid, object_radius: Real) -> bool {
     let mut object = Grid::new(layout, true, object_radius);
     object.block(&Obstacle::Rect(layout.lair), object_radius);
     // The reached cells grown by one cell (rows, then columns) must cover every object cell.
-    let (nx, ny) = (grid.nx, grid.ny);
+    // Written as whole-slice passes (no per-cell bounds branches), so they vectorise (W8).
+    let nx = grid.nx;
+    if nx == 0 {
+        return true;
+    }
     let mut rows = reached.clone();
-    for j in 0..ny {
-        for i in 0..nx {
-            let k = j * nx + i;
-            rows[k] = reached[k] || (i > 0 && reached[k - 1]) || (i + 1 < nx && reached[k + 1]);
+    for (grown, row) in rows.chunks_exact_mut(nx).zip(reached.chunks_exact(nx)) {
+        for (g, r) in grown[1..].iter_mut().zip(row) {
+            *g |= *r;
+        }
+        for (g, r) in grown.iter_mut().zip(&row[1..]) {
+            *g |= *r;
         }
     }
-    (0..ny).all(|j| {
-        (0..nx).all(|i| {
-            let k = j * nx + i;
-            !object.free[k] || rows[k] || (j > 0 && rows[k - nx]) || (j + 1 < ny && rows[k + nx])
-        })
+    let outside = vec![false; nx];
+    let row = |j: Option<usize>| {
+        j.and_then(|j| rows.get(j * nx..(j + 1) * nx))
+            .unwrap_or(&outside)
+    };
+    (0..grid.ny).all(|j| {
+        let (below, here, above) = (row(j.checked_sub(1)), row(Some(j)), row(Some(j + 1)));
+        let object = &object.free[j * nx..(j + 1) * nx];
+        object
+            .iter()
+            .zip(here)
+            .zip(below)
+            .zip(above)
+            .fold(true, |ok, (((&o, &h), &b), &a)| ok & (!o | h | b | a))
     })
 }
 
@@ -494,8 +509,10 @@ mod tests {
     fn a_thousand_seeds_give_solvable_layouts_that_round_trip() {
         let cfg = GeneratorConfig::default();
         let (mut walls, mut discs, mut polygons) = (0, 0, 0);
+        let mut all = 0u64;
         for seed in 0..1_000 {
             let l = generate(&cfg, seed).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+            all = all.rotate_left(7) ^ fingerprint(&l);
             assert!(solvable(&l, 0.35, 0.35), "seed {seed}");
             let back = Layout::from_toml_str(&l.to_toml_string()).unwrap();
             assert_eq!(back, l, "seed {seed}");
@@ -512,6 +529,51 @@ mod tests {
             walls > 200 && discs > 300 && polygons > 300,
             "{walls} {discs} {polygons}"
         );
+        // The 1,000 layouts are those of before generation was made faster (W8).
+        assert_eq!(all, 0x3ac0f274c927eb76, "{all:#x}");
+    }
+
+    /// FNV-1a of a layout's TOML: a fingerprint that changes with any coordinate.
+    fn fingerprint(layout: &Layout) -> u64 {
+        layout
+            .to_toml_string()
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+                (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+            })
+    }
+
+    #[test]
+    fn seeds_keep_their_layouts() {
+        // Fingerprints of seeds 0..20 under the default ranges, taken before generation was
+        // made faster (docs/DECISIONS.md W8): a speed-up must not change a seed's layout.
+        const PINNED: [u64; 20] = [
+            0x81c362233d928a8b,
+            0x66a4083d413ac7ef,
+            0x9cd56d23b385789f,
+            0xa5ea968375d65695,
+            0x0ad19d433eec5b94,
+            0xf88d7a52336c1891,
+            0x7e0aa35642022725,
+            0x84ea4bfe05669709,
+            0x90f5ca863c0d6f9a,
+            0x62f4c8628e0fce97,
+            0x1e50dea4cd2d9f71,
+            0x77c9f30d46179866,
+            0xc7ff43ca50320f77,
+            0x67bafa544b01fc6b,
+            0x47b97d9db4cd999a,
+            0xdbd5de0ae0031b08,
+            0x86a0b4f7b83b2b34,
+            0xb88166121ccb0396,
+            0xc9bf7b7688a0ef73,
+            0xc5f430549b2958c3,
+        ];
+        let cfg = GeneratorConfig::default();
+        let got: Vec<u64> = (0..20)
+            .map(|s| fingerprint(&generate(&cfg, s).unwrap()))
+            .collect();
+        assert_eq!(got, PINNED, "{got:#x?}");
     }
 
     #[test]

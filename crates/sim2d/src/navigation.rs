@@ -32,7 +32,14 @@ pub fn obstacle_distance(o: &Obstacle, p: Vector) -> Real {
         Obstacle::Rect(r) => {
             let dx = (r.min[0] - p.x).max(p.x - r.max[0]).max(0.0);
             let dy = (r.min[1] - p.y).max(p.y - r.max[1]).max(0.0);
-            dx.hypot(dy)
+            // hypot(d, 0) is |d| exactly: the library call only off the sides.
+            if dx == 0.0 {
+                dy
+            } else if dy == 0.0 {
+                dx
+            } else {
+                dx.hypot(dy)
+            }
         }
         Obstacle::Disc { centre, radius } => {
             ((p - Vector::new(centre[0], centre[1])).length() - radius).max(0.0)
@@ -100,12 +107,18 @@ impl Grid {
         let nx = (w / CELL).floor().max(0.0) as usize;
         let ny = (h / CELL).floor().max(0.0) as usize;
         let mut free = vec![false; nx * ny];
-        for j in 0..ny {
-            let y = (j as Real + 0.5) * CELL;
-            let row_ok = y > pad && y < h - pad;
-            for i in 0..nx {
+        // The walls' test splits into one for the column and one for the row: one row's
+        // pattern, copied into every row clear of the bottom and top walls.
+        let pattern: Vec<bool> = (0..nx)
+            .map(|i| {
                 let x = (i as Real + 0.5) * CELL;
-                free[j * nx + i] = row_ok && x > pad && x < w - pad;
+                x > pad && x < w - pad
+            })
+            .collect();
+        for (j, row) in free.chunks_exact_mut(nx.max(1)).enumerate() {
+            let y = (j as Real + 0.5) * CELL;
+            if y > pad && y < h - pad {
+                row.copy_from_slice(&pattern);
             }
         }
         let mut g = Grid { nx, ny, free };
@@ -141,11 +154,52 @@ impl Grid {
             (((hi[0] + pad) / CELL - 0.5).ceil().max(0.0) as usize).min(self.nx.saturating_sub(1));
         let j1 =
             (((hi[1] + pad) / CELL - 0.5).ceil().max(0.0) as usize).min(self.ny.saturating_sub(1));
+        let polygon = match o {
+            Obstacle::Polygon(v) => Some(ConvexEdges::of(v)),
+            _ => None,
+        };
         for j in j0..=j1.min(self.ny.saturating_sub(1)) {
-            for i in i0..=i1 {
-                let k = j * self.nx + i;
-                if self.free[k] && obstacle_distance(o, self.centre(i, j)) <= pad {
-                    self.free[k] = false;
+            let row = &mut self.free[j * self.nx + i0..=j * self.nx + i1];
+            let y = (j as Real + 0.5) * CELL;
+            let x = |i: usize| ((i0 + i) as Real + 0.5) * CELL;
+            match o {
+                // `obstacle_distance <= pad` with the row's gap dy taken once (W8): beside the
+                // sides (dy = 0) the test is dx <= pad alone, a loop that vectorises; off
+                // them, hypot(dx, dy) >= max(dx, dy) and is dy where dx = 0.
+                Obstacle::Rect(r) => {
+                    let dy = (r.min[1] - y).max(y - r.max[1]).max(0.0);
+                    let gap = |x: Real| (r.min[0] - x).max(x - r.max[0]).max(0.0);
+                    if dy == 0.0 {
+                        for (i, f) in row.iter_mut().enumerate() {
+                            *f &= gap(x(i)) > pad;
+                        }
+                    } else if dy <= pad {
+                        for (i, f) in row.iter_mut().enumerate() {
+                            let dx = gap(x(i));
+                            *f &= !(dx == 0.0 || (dx <= pad && dx.hypot(dy) <= pad));
+                        }
+                    }
+                }
+                Obstacle::Disc { centre, radius } => {
+                    // Squared distances decide all but a thin ring, where the exact test does.
+                    let c = Vector::new(centre[0], centre[1]);
+                    let (near, far) = ((radius + pad - EPS).powi(2), (radius + pad + EPS).powi(2));
+                    for (i, f) in row.iter_mut().enumerate() {
+                        let p = Vector::new(x(i), y);
+                        let d2 = (p - c).length_squared();
+                        *f &= d2 > far || (d2 >= near && obstacle_distance(o, p) > pad);
+                    }
+                }
+                Obstacle::Polygon(_) => {
+                    for (i, f) in row.iter_mut().enumerate() {
+                        if *f {
+                            *f = !polygon.as_ref().expect("edges of a polygon").within(
+                                o,
+                                Vector::new(x(i), y),
+                                pad,
+                            );
+                        }
+                    }
                 }
             }
         }
@@ -190,29 +244,159 @@ impl Grid {
 
     /// Free cells reachable from the free cell holding `p` through 8-neighbour steps
     /// (`reached[j * nx + i]`); all false if that cell is not free.
+    ///
+    /// On runs of free cells, not cells (docs/DECISIONS.md W8): each row's runs, a union of
+    /// every two runs of neighbouring rows that touch (8-neighbours: they overlap or meet at a
+    /// corner), then the runs of the start's set. The same cells as a flood fill, in a fraction
+    /// of its time: a row holds a few runs and a hundred cells.
     pub fn reachable_from(&self, p: Vector) -> Vec<bool> {
         let mut reached = vec![false; self.free.len()];
-        let Some((i, j)) = self.cell_of(p) else {
+        let Some((si, sj)) = self.cell_of(p) else {
             return reached;
         };
-        let start = j * self.nx + i;
-        if !self.free[start] {
+        if !self.is_free(si, sj) {
             return reached;
         }
-        let offsets = self.offsets();
-        let mut stack = vec![start];
-        reached[start] = true;
-        while let Some(k) = stack.pop() {
-            for (off, _) in offsets {
-                // A free cell is never on the border: its neighbours are in the grid.
-                let n = k.wrapping_add_signed(off);
-                if self.free[n] && !reached[n] {
-                    reached[n] = true;
-                    stack.push(n);
+        let runs = Runs::of(self);
+        let mut sets = DisjointSets::new(runs.len());
+        for j in 1..self.ny {
+            let (below, here) = (runs.row(j - 1), runs.row(j));
+            let (mut a, mut b) = (0, 0);
+            while a < below.len() && b < here.len() {
+                let (ra, rb) = (below[a], here[b]);
+                if ra.0 <= rb.1 + 1 && rb.0 <= ra.1 + 1 {
+                    sets.union(runs.first[j - 1] + a, runs.first[j] + b);
+                }
+                // Step past the run that ends first; the other may touch the next one.
+                if ra.1 < rb.1 { a += 1 } else { b += 1 }
+            }
+        }
+        let start = runs.first[sj]
+            + runs
+                .row(sj)
+                .iter()
+                .position(|&(lo, hi)| (lo..=hi).contains(&si))
+                .expect("a free cell lies in a run");
+        let root = sets.find(start);
+        for j in 0..self.ny {
+            for (r, &(lo, hi)) in runs.row(j).iter().enumerate() {
+                if sets.find(runs.first[j] + r) == root {
+                    reached[j * self.nx + lo..=j * self.nx + hi].fill(true);
                 }
             }
         }
         reached
+    }
+}
+
+/// Margin of the grid's quick tests: a cell decided by one lies farther than this from the
+/// exact test's threshold, far beyond its rounding (coordinates are tens, errors 1e-14).
+const EPS: Real = 1e-9;
+
+/// A convex polygon's edges, for quick cell tests (W8): a point strictly inside every edge's
+/// half-plane is inside (distance 0); one beyond an edge's line by more than `pad` is farther
+/// than `pad` from the polygon (it lies on the line's other side). Any other point gets the
+/// exact `obstacle_distance`, so the grid is the same as with the exact test everywhere.
+struct ConvexEdges {
+    /// Per edge: its start, its vector, its length.
+    edges: Vec<(Vector, Vector, Real)>,
+    /// +1 counter-clockwise, -1 clockwise (the sign of a cross product towards the inside).
+    orientation: Real,
+}
+
+impl ConvexEdges {
+    fn of(v: &[[Real; 2]]) -> ConvexEdges {
+        let n = v.len();
+        let point = |i: usize| Vector::new(v[i % n][0], v[i % n][1]);
+        let edges: Vec<_> = (0..n)
+            .map(|i| {
+                let (a, b) = (point(i), point(i + 1));
+                (a, b - a, (b - a).length())
+            })
+            .collect();
+        let area2: Real = edges.iter().map(|(a, e, _)| a.x * e.y - a.y * e.x).sum();
+        ConvexEdges {
+            edges,
+            orientation: area2.signum(),
+        }
+    }
+
+    #[inline]
+    fn within(&self, o: &Obstacle, p: Vector, pad: Real) -> bool {
+        let mut inside = true;
+        for &(a, e, len) in &self.edges {
+            let w = p - a;
+            let towards_inside = self.orientation * (e.x * w.y - e.y * w.x);
+            if towards_inside < -(pad + EPS) * len {
+                return false;
+            }
+            inside &= towards_inside > 0.0;
+        }
+        inside || obstacle_distance(o, p) <= pad
+    }
+}
+
+/// The runs of free cells of each row of a grid, as inclusive column ranges in column order.
+struct Runs {
+    spans: Vec<(usize, usize)>,
+    /// Row j's runs are `spans[first[j]..first[j + 1]]`.
+    first: Vec<usize>,
+}
+
+impl Runs {
+    fn of(grid: &Grid) -> Runs {
+        let mut spans = Vec::new();
+        let mut first = Vec::with_capacity(grid.ny + 1);
+        for row in grid.free.chunks_exact(grid.nx.max(1)).take(grid.ny) {
+            first.push(spans.len());
+            let mut i = 0;
+            while let Some(lo) = row[i..].iter().position(|&f| f).map(|d| i + d) {
+                let hi = row[lo..]
+                    .iter()
+                    .position(|&f| !f)
+                    .map_or(row.len(), |d| lo + d);
+                spans.push((lo, hi - 1));
+                i = hi;
+            }
+        }
+        first.push(spans.len());
+        Runs { spans, first }
+    }
+
+    fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    fn row(&self, j: usize) -> &[(usize, usize)] {
+        &self.spans[self.first[j]..self.first[j + 1]]
+    }
+}
+
+/// Union-find over `0..n` (path halving, union by index: deterministic).
+struct DisjointSets {
+    parent: Vec<usize>,
+}
+
+impl DisjointSets {
+    fn new(n: usize) -> DisjointSets {
+        DisjointSets {
+            parent: (0..n).collect(),
+        }
+    }
+
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            self.parent[x] = self.parent[self.parent[x]];
+            x = self.parent[x];
+        }
+        x
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            self.parent[ra.max(rb)] = ra.min(rb);
+        }
     }
 }
 
@@ -441,6 +625,100 @@ mod tests {
         let f = DistanceField::new(&open, target);
         let d = f.distance(&open, p);
         assert!((6.0..6.3).contains(&d), "{d}");
+    }
+
+    /// The cell-by-cell flood fill that `reachable_from`'s runs replace (W8).
+    fn flood_fill(grid: &Grid, p: Vector) -> Vec<bool> {
+        let mut reached = vec![false; grid.free.len()];
+        let Some((i, j)) = grid.cell_of(p).filter(|&(i, j)| grid.is_free(i, j)) else {
+            return reached;
+        };
+        let mut stack = vec![j * grid.nx + i];
+        reached[j * grid.nx + i] = true;
+        while let Some(k) = stack.pop() {
+            for (off, _) in grid.offsets() {
+                let n = k.wrapping_add_signed(off);
+                if grid.free[n] && !reached[n] {
+                    reached[n] = true;
+                    stack.push(n);
+                }
+            }
+        }
+        reached
+    }
+
+    #[test]
+    fn quick_cell_tests_give_the_exact_grid() {
+        // Grid::new's per-row and quick tests (W8) against `obstacle_distance` at every cell,
+        // for the generator's layouts (walls, discs, polygons) at the robot's and the object's
+        // pads and odd ones.
+        let cfg = crate::GeneratorConfig::default();
+        let mut layouts: Vec<Layout> = (0..200)
+            .map(|seed| crate::generate(&cfg, seed).unwrap())
+            .collect();
+        layouts.push(crate::test_support::mixed_layout());
+        for (n, layout) in layouts.iter().enumerate() {
+            for pad in [0.35, robot_pad(0.35), 0.1, 1.3, 2.0] {
+                let grid = Grid::new(layout, true, pad);
+                let [w, h] = layout.arena;
+                for j in 1..grid.ny - 1 {
+                    for i in 1..grid.nx - 1 {
+                        let c = grid.centre(i, j);
+                        let walls = c.x.min(c.y).min(w - c.x).min(h - c.y);
+                        let exact = walls > pad
+                            && layout
+                                .obstacles
+                                .iter()
+                                .all(|o| obstacle_distance(o, c) > pad);
+                        assert_eq!(
+                            grid.is_free(i, j),
+                            exact,
+                            "layout {n}, pad {pad}, ({i}, {j})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn runs_reach_what_a_flood_fill_reaches() {
+        // Random grids of every density (corner contacts, pockets, single cells), and the
+        // generator's layouts, from several starts each.
+        let mut u = crate::test_support::uniform(11);
+        for case in 0..300 {
+            let (nx, ny) = (3 + (u() * 60.0) as usize, 3 + (u() * 60.0) as usize);
+            let density = u();
+            let mut grid = Grid {
+                nx,
+                ny,
+                free: (0..nx * ny).map(|_| u() < density).collect(),
+            };
+            for i in 0..nx {
+                grid.free[i] = false;
+                grid.free[(ny - 1) * nx + i] = false;
+            }
+            for j in 0..ny {
+                grid.free[j * nx] = false;
+                grid.free[j * nx + nx - 1] = false;
+            }
+            for _ in 0..5 {
+                let p = Vector::new(u() * nx as Real * CELL, u() * ny as Real * CELL);
+                assert_eq!(grid.reachable_from(p), flood_fill(&grid, p), "case {case}");
+            }
+        }
+        let cfg = crate::GeneratorConfig::default();
+        for seed in 0..50 {
+            let layout = crate::generate(&cfg, seed).unwrap();
+            let grid = Grid::for_robot(&layout, true, 0.35);
+            for p in [
+                layout.start_point(),
+                layout.goal_point(),
+                Vector::new(3.0, 3.0),
+            ] {
+                assert_eq!(grid.reachable_from(p), flood_fill(&grid, p), "seed {seed}");
+            }
+        }
     }
 
     #[test]
