@@ -125,6 +125,16 @@ impl Experiment {
             config,
         };
         exp.check_avoid_trials()?;
+        // Episodes draw their layouts as they begin: fail now, not mid-run, on a generator
+        // that cannot draw the first one.
+        if let Some(plan) = exp.plans().iter().find(|p| p.phase != Phase::C)
+            && exp.config.schedule.worlds.episode_length().is_some()
+        {
+            exp.config
+                .schedule
+                .worlds
+                .episode_layout(plan, &exp.config.world, seed, 0)?;
+        }
         exp.begin_phase();
         Ok(exp)
     }
@@ -358,12 +368,41 @@ impl Experiment {
     }
 
     /// The layout phase `phase` runs in: a generated one for a training phase when
-    /// `schedule.worlds` generates them, else `world.layout`.
+    /// `schedule.worlds` generates them per run or per phase, else `world.layout` (with `per =
+    /// "episode"` a training phase's layout changes every episode: [`Self::episode_layout`]).
     pub fn layout_of(&self, phase: Phase) -> &sim2d::Layout {
         self.training_layouts
             .iter()
             .find(|(p, _)| *p == phase)
             .map_or(&self.config.world.layout, |(_, layout)| layout)
+    }
+
+    /// The layout of episode `episode` of training phase `phase` with `schedule.worlds = {kind
+    /// = "generated", per = "episode"}` (docs/DECISIONS.md W9); `None` for phase C, a phase
+    /// not in the schedule, or other training worlds.
+    pub fn episode_layout(&self, phase: Phase, episode: u64) -> Option<sim2d::Layout> {
+        let worlds = &self.config.schedule.worlds;
+        worlds.episode_length()?;
+        let plan = self
+            .plans()
+            .iter()
+            .find(|p| p.phase == phase && p.phase != Phase::C)?;
+        Some(
+            worlds
+                .episode_layout(plan, &self.config.world, self.seed, episode)
+                .expect("the generator drew the first episode's layout at Experiment::new"),
+        )
+    }
+
+    /// Swap `layout` into the world (same random stream) when it is not already there; the
+    /// caller resets the world for the phase.
+    fn enter_layout(&mut self, layout: sim2d::Layout) {
+        if self.world.config().layout != layout {
+            self.world
+                .set_layout(layout)
+                .expect("a validated, solvable layout");
+            self.paths = None;
+        }
     }
 
     /// Switch the judge (the planner oracle of a frozen test is the all-oracle controller under
@@ -425,13 +464,10 @@ impl Experiment {
     /// Phase start (DESIGN B19): fresh world set up for the phase, learning switches, counts zero.
     fn begin_phase(&mut self) {
         let plan = *self.schedule.current().expect("a phase to begin");
-        let layout = self.layout_of(plan.phase);
-        if self.world.config().layout != *layout {
-            let mut world = self.world.to_state();
-            world.config.layout = layout.clone();
-            self.world = World::from_state(world).expect("a validated, solvable layout");
-            self.paths = None;
-        }
+        let layout = self
+            .episode_layout(plan.phase, 0)
+            .unwrap_or_else(|| self.layout_of(plan.phase).clone());
+        self.enter_layout(layout);
         plan.prepare_world(&mut self.world, &self.config.world);
         self.controller
             .set_phase(plan.learning, plan.phase == Phase::C);
@@ -446,6 +482,20 @@ impl Experiment {
             self.trajectory = Trajectory::enabled(rec.trajectory_iterations);
             self.acted = ActedRules::enabled(rec.trajectory_iterations);
         }
+    }
+
+    /// A new world within a training phase (docs/DECISIONS.md W9): episode `episode`'s layout
+    /// swapped in and the world reset as at a phase start (robot at the new start, object
+    /// respawned); the learners, the phase's tallies and counts carry on.
+    #[cold]
+    fn begin_episode(&mut self, plan: &PhasePlan, episode: u64) {
+        let layout = self
+            .episode_layout(plan.phase, episode)
+            .expect("a training phase with episodes");
+        self.enter_layout(layout);
+        plan.prepare_world(&mut self.world, &self.config.world);
+        self.caught_at = 0;
+        self.last_state = StateKey::default();
     }
 
     fn finish_phase(&mut self, plan: &PhasePlan) {
@@ -484,6 +534,13 @@ impl Experiment {
     /// iterations ([`crate::config::RecordingConfig::effective_stride`]) and at the last one.
     #[inline]
     fn iterate(&mut self, plan: &PhasePlan, t: u64, stride: u64) {
+        if let Some(n) = self.config.schedule.worlds.episode_length()
+            && t > 1
+            && (t - 1).is_multiple_of(n)
+            && plan.phase != Phase::C
+        {
+            self.begin_episode(plan, (t - 1) / n);
+        }
         let tally = match plan.drive {
             Drive::Chase => self.chase_iteration(t),
             Drive::AvoidTrials => self.avoid_trial(),

@@ -216,6 +216,9 @@ pub enum WorldsPer {
     /// A new layout for every training phase.
     #[default]
     Phase,
+    /// A new layout for every episode of `episode_length` iterations of a training phase
+    /// (docs/DECISIONS.md W9).
+    Episode,
 }
 
 /// The layouts the training phases run in (docs/DECISIONS.md W5). The test phase C always runs
@@ -236,8 +239,16 @@ pub enum TrainingWorlds {
         /// The generator's ranges (any subset; the rest its defaults).
         #[serde(default)]
         generator: sim2d::GeneratorConfig,
+        /// Iterations per episode with `per = "episode"` (default 500,
+        /// `DEFAULT_EPISODE_LENGTH`); refused with `run` or `phase`.
+        #[serde(default)]
+        episode_length: Option<u64>,
     },
 }
+
+/// Iterations of a training world's episode with `per = "episode"` when the config does not
+/// say (docs/DECISIONS.md W9: 10 worlds in a phase of 5,000 iterations).
+pub const DEFAULT_EPISODE_LENGTH: u64 = 500;
 
 impl Default for TrainingWorlds {
     fn default() -> Self {
@@ -250,16 +261,52 @@ impl Default for TrainingWorlds {
 pub const TRAINING_WORLDS_STREAM: u64 = 7;
 
 impl TrainingWorlds {
-    /// The layout of each training phase of `plans` (none for `Fixed` or phase C), drawn from
-    /// `seed`; a draw whose avoid trials cannot be set up is redrawn from the next sub-seed.
-    pub fn layouts(
-        &self,
-        plans: &[PhasePlan],
-        world: &sim2d::WorldConfig,
-        seed: u64,
-    ) -> Result<Vec<(Phase, sim2d::Layout)>, Error> {
-        let TrainingWorlds::Generated { per, generator } = self else {
-            return Ok(Vec::new());
+    /// Refuse what does not apply: an episode length without `per = "episode"`, or of 0.
+    pub fn validate(&self) -> Result<(), Error> {
+        let TrainingWorlds::Generated {
+            per,
+            episode_length: Some(n),
+            ..
+        } = self
+        else {
+            return Ok(());
+        };
+        if *per != WorldsPer::Episode {
+            return Err(Error::config(
+                "schedule.worlds.episode_length",
+                format!(
+                    "{n}: applies only to per = \"episode\" (per = \"{}\" draws a layout per {})",
+                    per.name(),
+                    per.name()
+                ),
+            ));
+        }
+        crate::limits::bounded_count(
+            "schedule.worlds.episode_length",
+            *n,
+            1,
+            crate::limits::MAX_ITERATIONS,
+            " iterations",
+        )
+    }
+
+    /// The episode length when a training phase changes worlds every episode.
+    #[inline]
+    pub fn episode_length(&self) -> Option<u64> {
+        match self {
+            TrainingWorlds::Generated {
+                per: WorldsPer::Episode,
+                episode_length,
+                ..
+            } => Some(episode_length.unwrap_or(DEFAULT_EPISODE_LENGTH)),
+            _ => None,
+        }
+    }
+
+    /// The generator's config for the run's bodies, validated (errors name the field).
+    fn generator_for(&self, world: &sim2d::WorldConfig) -> Result<sim2d::GeneratorConfig, Error> {
+        let TrainingWorlds::Generated { generator, .. } = self else {
+            unreachable!("only generated worlds are drawn")
         };
         let generator = sim2d::GeneratorConfig {
             robot_radius: world.robot_radius,
@@ -269,22 +316,53 @@ impl TrainingWorlds {
         generator
             .validate()
             .map_err(|e| Error::config("schedule.worlds.generator", e.to_string()))?;
+        Ok(generator)
+    }
+
+    /// The first of the layouts of sub-seeds `derive_seed(key, attempt)`, attempt = 0, 1, ...
+    /// that can set up avoid trials when `needs_avoid_trials`.
+    fn draw(
+        generator: &sim2d::GeneratorConfig,
+        world: &sim2d::WorldConfig,
+        needs_avoid_trials: bool,
+        sub_seed: impl Fn(u64) -> u64,
+    ) -> Result<sim2d::Layout, Error> {
+        for attempt in 0..100u64 {
+            let layout = sim2d::generate(generator, sub_seed(attempt))
+                .map_err(|e| Error::config("schedule.worlds.generator", e.to_string()))?;
+            if !needs_avoid_trials || avoid_trials_fit(world, &layout) {
+                return Ok(layout);
+            }
+        }
+        Err(Error::config(
+            "schedule.worlds.generator",
+            "100 generated layouts in a row had no blocked or no unblocked avoid-trial \
+             spot: widen the generator's ranges",
+        ))
+    }
+
+    /// The layout of each training phase of `plans` (none for `Fixed`, for `per = "episode"`
+    /// or for phase C), drawn from `seed`; a draw whose avoid trials cannot be set up is
+    /// redrawn from the next sub-seed.
+    pub fn layouts(
+        &self,
+        plans: &[PhasePlan],
+        world: &sim2d::WorldConfig,
+        seed: u64,
+    ) -> Result<Vec<(Phase, sim2d::Layout)>, Error> {
+        let TrainingWorlds::Generated { per, .. } = self else {
+            return Ok(Vec::new());
+        };
+        if *per == WorldsPer::Episode {
+            return Ok(Vec::new());
+        }
+        let generator = self.generator_for(world)?;
         let base = lcs_core::rng::derive_seed(seed, TRAINING_WORLDS_STREAM);
         let needs_avoid_trials = plans.iter().any(|p| p.drive == Drive::AvoidTrials);
-        let draw = |stream: u64| -> Result<sim2d::Layout, Error> {
-            for attempt in 0..100u64 {
-                let sub = lcs_core::rng::derive_seed(base, stream * 1_000 + attempt);
-                let layout = sim2d::generate(&generator, sub)
-                    .map_err(|e| Error::config("schedule.worlds.generator", e.to_string()))?;
-                if !needs_avoid_trials || avoid_trials_fit(world, &layout) {
-                    return Ok(layout);
-                }
-            }
-            Err(Error::config(
-                "schedule.worlds.generator",
-                "100 generated layouts in a row had no blocked or no unblocked avoid-trial \
-                 spot: widen the generator's ranges",
-            ))
+        let draw = |stream: u64| {
+            Self::draw(&generator, world, needs_avoid_trials, |attempt| {
+                lcs_core::rng::derive_seed(base, stream * 1_000 + attempt)
+            })
         };
         let mut out = Vec::new();
         let mut run_layout = None;
@@ -292,10 +370,49 @@ impl TrainingWorlds {
             let layout = match per {
                 WorldsPer::Run => run_layout.get_or_insert(draw(0)?).clone(),
                 WorldsPer::Phase => draw(1 + u64::from(plan.phase.code()))?,
+                WorldsPer::Episode => unreachable!("episodes draw their layouts as they begin"),
             };
             out.push((plan.phase, layout));
         }
         Ok(out)
+    }
+
+    /// The layout of episode `episode` (0, 1, ...) of the training phase `plan` with `per =
+    /// "episode"`, from `seed` alone: `derive_seed(derive_seed(derive_seed(derive_seed(seed, 7),
+    /// 100 + the phase's code), episode), attempt)`, the first whose avoid trials can be set up
+    /// when the phase runs them. Nothing but the schedule's position is needed to redraw it.
+    pub fn episode_layout(
+        &self,
+        plan: &PhasePlan,
+        world: &sim2d::WorldConfig,
+        seed: u64,
+        episode: u64,
+    ) -> Result<sim2d::Layout, Error> {
+        use lcs_core::rng::derive_seed;
+        let generator = self.generator_for(world)?;
+        let key = derive_seed(
+            derive_seed(
+                derive_seed(seed, TRAINING_WORLDS_STREAM),
+                100 + u64::from(plan.phase.code()),
+            ),
+            episode,
+        );
+        Self::draw(
+            &generator,
+            world,
+            plan.drive == Drive::AvoidTrials,
+            |attempt| derive_seed(key, attempt),
+        )
+    }
+}
+
+impl WorldsPer {
+    pub const fn name(self) -> &'static str {
+        match self {
+            WorldsPer::Run => "run",
+            WorldsPer::Phase => "phase",
+            WorldsPer::Episode => "episode",
+        }
     }
 }
 
@@ -488,6 +605,7 @@ impl ScheduleConfig {
                 format!("{}: expected a probability in [0, 1]", self.a2_p_blocked),
             ));
         }
+        self.worlds.validate()?;
         if !self.only.is_empty() && self.plans().is_empty() {
             let names: Vec<_> = self.only.iter().map(|p| p.name()).collect();
             return Err(Error::config(

@@ -113,6 +113,24 @@ fn staged_resume_is_bit_identical_inside_and_between_every_phase() {
 }
 
 #[test]
+fn resume_with_a_new_world_per_episode_is_bit_identical() {
+    // Episodes of 40 iterations in 90-iteration phases: cuts inside an episode, on an episode's
+    // last iteration and on its first, and on every phase boundary (docs/DECISIONS.md W9).
+    let mut config = short(90);
+    config.schedule.worlds = serde_json::from_str(
+        r#"{"kind": "generated", "per": "episode", "episode_length": 40}"#,
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let probe = Experiment::new(config.clone(), 13).unwrap();
+    let mut cuts = cuts(&probe);
+    cuts.extend([40, 41, 90 + 80, 90 + 81, 3 * 90 + 55]);
+    for n in cuts {
+        check_resume(&config, 13, n, dir.path());
+    }
+}
+
+#[test]
 fn holistic_resume_is_bit_identical() {
     let mut config = short(60);
     config.schedule.kind = ScheduleKind::Holistic;

@@ -187,3 +187,65 @@ fn generated_training_worlds_per_phase_or_per_run_and_phase_c_in_the_configured_
         "{err}"
     );
 }
+
+#[test]
+fn generated_training_worlds_per_episode_change_every_episode_and_redraw_from_the_seed() {
+    let config = |extra: &str| {
+        ExperimentConfig::from_json_str(&format!(
+            r#"{{"schedule": {{"phase_length": 300, "worlds": {{"kind": "generated", "per": "episode"{extra}}}}}}}"#
+        ))
+    };
+    let mut e = Experiment::new(config(r#", "episode_length": 100"#).unwrap(), 8).unwrap();
+    let default_layout = Layout::default();
+    let training = [Phase::A1, Phase::A2, Phase::A3, Phase::B1, Phase::B2];
+    let mut seen: Vec<Layout> = Vec::new();
+    for &phase in &training {
+        for episode in 0..3 {
+            // Iterations 100 k + 1 ..= 100 (k + 1) of the phase run in episode k's layout.
+            assert_eq!(e.phase(), Some(phase));
+            e.run(1);
+            let layout = e.world().config().layout.clone();
+            assert_eq!(Some(layout.clone()), e.episode_layout(phase, episode));
+            assert!(layout != default_layout && !seen.contains(&layout), "{phase} {episode}");
+            seen.push(layout);
+            e.run(99);
+        }
+    }
+    // Phase C runs in the configured layout, with no episodes.
+    assert_eq!(e.phase(), Some(Phase::C));
+    assert_eq!(e.world().config().layout, default_layout);
+    assert_eq!(e.episode_layout(Phase::C, 0), None);
+    e.run_to_end();
+    assert_eq!(e.world().config().layout, default_layout);
+    // Deterministic from the seed; another seed, other worlds.
+    let mut again = Experiment::new(config(r#", "episode_length": 100"#).unwrap(), 8).unwrap();
+    again.run_to_end();
+    assert_eq!(enc(&e.summary()), enc(&again.summary()));
+    let other = Experiment::new(config("").unwrap(), 9).unwrap();
+    assert_ne!(other.episode_layout(Phase::A1, 0).unwrap(), seen[0]);
+    // The default episode length, and what does not apply is refused by name.
+    let c = config("").unwrap();
+    assert_eq!(
+        c.schedule.worlds.episode_length(),
+        Some(dlcs::schedule::DEFAULT_EPISODE_LENGTH)
+    );
+    for (json, expected) in [
+        (
+            r#"{"schedule": {"worlds": {"kind": "generated", "per": "phase", "episode_length": 50}}}"#,
+            "applies only to per = \"episode\"",
+        ),
+        (
+            r#"{"schedule": {"worlds": {"kind": "generated", "per": "episode", "episode_length": 0}}}"#,
+            "expected 1..=",
+        ),
+    ] {
+        let err = ExperimentConfig::from_json_str(json)
+            .and_then(|c| Experiment::new(c, 1))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("schedule.worlds.episode_length") && err.contains(expected),
+            "{err}"
+        );
+    }
+}

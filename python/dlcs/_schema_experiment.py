@@ -18,7 +18,7 @@ RewardKind: TypeAlias = Literal['constant', 'enhanced']
 ScheduleKind: TypeAlias = Literal['staged', 'holistic']
 Phase: TypeAlias = Literal['A1', 'A2', 'A3', 'B1', 'B2', 'C', 'H']
 Profile: TypeAlias = Literal['standard', 'thesis']
-WorldsPer: TypeAlias = Literal['run', 'phase']
+WorldsPer: TypeAlias = Literal['run', 'phase', 'episode']
 CoordinatorInputs: TypeAlias = Literal['flags', 'sensors']
 Judge: TypeAlias = Literal['local', 'geodesic']
 SensorProfile: TypeAlias = Literal['thesis', 'feasible']
@@ -179,6 +179,8 @@ class TrainingWorldsGenerated(Record):
     """Layouts drawn by `sim2d::generate` from the run's seed (stream 7), for the run's robot and object bodies; each solvable, and with blocked and unblocked avoid trials where a phase needs them."""
     TAG: ClassVar[tuple[str, str]] = ('kind', 'generated')
     kind: Literal['generated'] = field(default='generated', init=False)
+    episode_length: int | None = None
+    """Iterations per episode with `per = "episode"` (default [`DEFAULT_EPISODE_LENGTH`]); refused with `run` or `phase`."""
     generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig())
     """The generator's ranges (any subset; the rest its defaults)."""
     per: WorldsPer = 'phase'

@@ -244,6 +244,26 @@ impl World {
         Ok(w)
     }
 
+    /// Put `layout` in place of the world's, its geometry rebuilt, keeping the dynamic state
+    /// and the random stream (the same world as [`World::from_state`] of a snapshot with the
+    /// layout swapped, without re-validating the rest of the config). Follow it with
+    /// [`World::reset`]: the robot may stand inside an obstacle of the new layout. A layout
+    /// invalid for the world's bodies is refused and the world left as it was.
+    pub fn set_layout(&mut self, layout: crate::Layout) -> Result<(), Error> {
+        layout.validate(self.config.robot_radius, self.config.object_radius)?;
+        self.scene = Scene::new(
+            &layout,
+            self.config.obstacles_enabled,
+            self.config.robot_radius,
+            self.config.object_radius,
+        );
+        self.goal = layout.goal_point();
+        self.lair_centre = layout.lair.centre();
+        self.config.layout = layout;
+        self.refresh_clearances();
+        Ok(())
+    }
+
     fn refresh_clearances(&mut self) {
         self.robot_clearance = self.scene.clearance(self.state.robot);
         self.object_clearance = self.scene.object_clearance(self.state.object);
