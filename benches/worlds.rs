@@ -38,7 +38,11 @@ fn phase_starts(worlds: &str) -> Vec<(Phase, Experiment)> {
 }
 
 fn worlds(c: &mut Criterion) {
-    assert_eq!(BATCH % EPISODE, 0, "every batch holds the same episode starts");
+    assert_eq!(
+        BATCH % EPISODE,
+        0,
+        "every batch holds the same episode starts"
+    );
     let mut group = c.benchmark_group("worlds");
     group.throughput(Throughput::Elements(BATCH));
     group.warm_up_time(Duration::from_millis(500));

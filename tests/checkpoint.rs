@@ -117,10 +117,9 @@ fn resume_with_a_new_world_per_episode_is_bit_identical() {
     // Episodes of 40 iterations in 90-iteration phases: cuts inside an episode, on an episode's
     // last iteration and on its first, and on every phase boundary (docs/DECISIONS.md W9).
     let mut config = short(90);
-    config.schedule.worlds = serde_json::from_str(
-        r#"{"kind": "generated", "per": "episode", "episode_length": 40}"#,
-    )
-    .unwrap();
+    config.schedule.worlds =
+        serde_json::from_str(r#"{"kind": "generated", "per": "episode", "episode_length": 40}"#)
+            .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let probe = Experiment::new(config.clone(), 13).unwrap();
     let mut cuts = cuts(&probe);
