@@ -180,7 +180,7 @@ class TrainingWorldsGenerated(Record):
     TAG: ClassVar[tuple[str, str]] = ('kind', 'generated')
     kind: Literal['generated'] = field(default='generated', init=False)
     episode_length: int | None = None
-    """Iterations per episode with `per = "episode"` (default [`DEFAULT_EPISODE_LENGTH`]); refused with `run` or `phase`."""
+    """Iterations per episode with `per = "episode"` (default 500, `DEFAULT_EPISODE_LENGTH`); refused with `run` or `phase`."""
     generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig())
     """The generator's ranges (any subset; the rest its defaults)."""
     per: WorldsPer = 'phase'
