@@ -12,7 +12,7 @@ use crate::error::Error;
 use crate::ga::{ChildStrength, Crossover, GaConfig, GaScope, GaTrigger};
 use crate::oscillation::Oscillation;
 use crate::taxation::{TaxConfig, TaxRule};
-use crate::xcs::XcsConfig;
+use crate::xcs::config::XcsConfig;
 
 /// Which classifier system an `LcsConfig` builds (`lcs_core::Lcs::new`): the strength-based
 /// cycle of this crate's `ClassifierSystem` (SCS and the thesis's enhancements, configured by

@@ -1,5 +1,5 @@
 //! The contract every learner of lcs-core offers the task that drives it: one decision per
-//! cycle, its reinforcement, the end of the cycle. The strength-based [`ClassifierSystem`], the
+//! cycle, its reinforcement, the end of the cycle. The strength-based [`crate::ClassifierSystem`], the
 //! accuracy-based XCS and the reference [`crate::table::TableLearner`] implement it, so a task
 //! (the multiplexer, a maze, a slot of the robot's hierarchy) drives any of them unchanged.
 //!
@@ -16,7 +16,26 @@
 //! but its counters. [`Learner::set_explore`] tells learners with explore / exploit trials
 //! (XCS, the table) which kind the next cycles are; learners without them ignore it.
 
-use crate::system::{ClassifierSystem, Counters};
+use serde::{Deserialize, Serialize};
+
+/// What every learner counts (the strength-based system fills all of them; XCS and the table
+/// the ones that apply).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Counters {
+    /// Major cycles completed (`end_cycle` calls).
+    pub cycles: u64,
+    /// Cycles completed with learning on (the GA period counts these).
+    pub learning_cycles: u64,
+    pub ga_calls: u64,
+    /// Covering events (approaches A-D: cycles that covered; cover-effector: punished wins
+    /// that were copied).
+    pub cover_events: u64,
+    /// Classifiers created by covering (k per event under approach D).
+    pub covered_classifiers: u64,
+    pub fallback_events: u64,
+    /// Mutespec events (B17).
+    pub mutespec_events: u64,
+}
 
 pub trait Learner {
     /// Decide on `message` (`words_for(condition_len)` words); returns the action.
@@ -73,31 +92,4 @@ pub fn run_single_step<L: Learner + ?Sized>(
             correct
         })
         .collect()
-}
-
-impl Learner for ClassifierSystem {
-    #[inline]
-    fn step(&mut self, message: &[u64]) -> u64 {
-        ClassifierSystem::step(self, message)
-    }
-    #[inline]
-    fn reinforce(&mut self, reward: f64) {
-        ClassifierSystem::reinforce(self, reward)
-    }
-    #[inline]
-    fn end_cycle(&mut self) {
-        ClassifierSystem::end_cycle(self)
-    }
-    fn end_problem(&mut self) {
-        ClassifierSystem::end_problem(self)
-    }
-    fn set_learning(&mut self, on: bool) {
-        ClassifierSystem::set_learning(self, on)
-    }
-    fn learning(&self) -> bool {
-        ClassifierSystem::learning(self)
-    }
-    fn counters(&self) -> Counters {
-        *ClassifierSystem::counters(self)
-    }
 }

@@ -16,6 +16,8 @@ use crate::config::LcsConfig;
 use crate::covering::{self, CoverCtx, CoverScratch, Covering, WeakMatchOf};
 use crate::error::Error;
 use crate::ga::{GaScratch, GaStats};
+use crate::learner::Learner;
+pub use crate::learner::Counters;
 use crate::ledger::Ledger;
 use crate::oscillation::{self, Oscillation};
 use crate::rng::{self, Rng};
@@ -49,23 +51,6 @@ pub struct StepRecord {
     pub mutespec: bool,
     /// The GA ran at the end of this cycle.
     pub ga: bool,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub struct Counters {
-    /// Major cycles completed (`end_cycle` calls).
-    pub cycles: u64,
-    /// Cycles completed with learning on (the GA period counts these).
-    pub learning_cycles: u64,
-    pub ga_calls: u64,
-    /// Covering events (approaches A-D: cycles that covered; cover-effector: punished wins
-    /// that were copied).
-    pub cover_events: u64,
-    /// Classifiers created by covering (k per event under approach D).
-    pub covered_classifiers: u64,
-    pub fallback_events: u64,
-    /// Mutespec events (B17).
-    pub mutespec_events: u64,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -614,5 +599,32 @@ impl ClassifierSystem {
             )));
         }
         Ok(sys)
+    }
+}
+
+impl Learner for ClassifierSystem {
+    #[inline]
+    fn step(&mut self, message: &[u64]) -> u64 {
+        ClassifierSystem::step(self, message)
+    }
+    #[inline]
+    fn reinforce(&mut self, reward: f64) {
+        ClassifierSystem::reinforce(self, reward)
+    }
+    #[inline]
+    fn end_cycle(&mut self) {
+        ClassifierSystem::end_cycle(self)
+    }
+    fn end_problem(&mut self) {
+        ClassifierSystem::end_problem(self)
+    }
+    fn set_learning(&mut self, on: bool) {
+        ClassifierSystem::set_learning(self, on)
+    }
+    fn learning(&self) -> bool {
+        ClassifierSystem::learning(self)
+    }
+    fn counters(&self) -> Counters {
+        *ClassifierSystem::counters(self)
     }
 }

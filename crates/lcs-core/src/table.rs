@@ -25,9 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::condition::low_mask;
 use crate::error::Error;
-use crate::learner::Learner;
+use crate::learner::{Counters, Learner};
 use crate::rng::{self, Rng};
-use crate::system::Counters;
 
 /// Messages up to this many bits index the table directly (a 2^bits array of row numbers).
 pub const DIRECT_INDEX_MAX_BITS: usize = 16;

@@ -44,7 +44,7 @@ use crate::condition::{Rule, words_for};
 use crate::config::{Algorithm, LcsConfig};
 use crate::error::Error;
 use crate::rng::{self, Rng};
-use crate::system::Counters;
+use crate::learner::Counters;
 
 /// XCS events beyond [`Counters`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
