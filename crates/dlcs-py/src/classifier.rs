@@ -108,13 +108,10 @@ impl PyClassifierSystem {
         })
     }
 
-    /// `"strength"` or `"xcs"`.
+    /// The learner's kind: `"strength"`, `"xcs"`, ... (lcs-core's learner list).
     #[getter]
     fn algorithm(&self) -> &'static str {
-        match self.inner {
-            Lcs::Strength(_) => "strength",
-            Lcs::Xcs(_) => "xcs",
-        }
+        self.inner.kind()
     }
 
     /// One performance-system step; returns the action as an int.
@@ -156,9 +153,10 @@ impl PyClassifierSystem {
                 s.run_ga();
                 Ok(())
             }
-            Lcs::Xcs(_) => Err(config_error(
-                "run_ga: expected the strength-based cycle (XCS runs its GA in [A] when θ_GA says)",
-            )),
+            other => Err(config_error(format!(
+                "run_ga: expected the strength-based cycle, not {} (XCS runs its GA in [A] when θ_GA says)",
+                other.kind()
+            ))),
         }
     }
 
@@ -200,9 +198,10 @@ impl PyClassifierSystem {
     fn total_strength(&self) -> PyResult<f64> {
         match &self.inner {
             Lcs::Strength(s) => Ok(s.total_strength()),
-            Lcs::Xcs(_) => Err(config_error(
-                "total_strength: expected the strength-based cycle (XCS classifiers have predictions, see rules())",
-            )),
+            other => Err(config_error(format!(
+                "total_strength: expected the strength-based cycle, not {} (XCS classifiers have predictions, see rules())",
+                other.kind()
+            ))),
         }
     }
 
@@ -237,6 +236,7 @@ impl PyClassifierSystem {
                 }
                 d.set_item("prediction_array", pa)?;
             }
+            _ => {}
         }
         Ok(d)
     }
@@ -272,12 +272,18 @@ impl PyClassifierSystem {
     fn rules<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         match &self.inner {
             Lcs::Strength(s) => crate::results::rules_dict(py, s.store()),
-            Lcs::Xcs(_) => {
-                let Rules::Xcs(rows) = self.inner.rules() else {
-                    unreachable!("an XCS lists XCS rows")
-                };
-                crate::results::xcs_rules_dict(py, &rows)
-            }
+            other => match other.rules() {
+                Rules::Xcs(rows) => crate::results::xcs_rules_dict(py, &rows),
+                // A learner with strength rows but no store of its own: no rows yet.
+                _ => crate::results::rules_dict(
+                    py,
+                    &lcs_core::ClassifierStore::new(
+                        other.config().condition_len,
+                        other.config().action_len,
+                        0,
+                    ),
+                ),
+            },
         }
     }
 

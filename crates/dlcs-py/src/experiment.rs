@@ -346,7 +346,7 @@ impl PyExperiment {
         match exp.controller().lcs(id) {
             Some(lcs_core::Lcs::Strength(cs)) => crate::results::rules_dict(py, cs.store()),
             Some(lcs_core::Lcs::Xcs(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
-            None => {
+            Some(_) | None => {
                 let task = exp.controller().task();
                 let (len, alen) = dlcs::config::LcsConfigs::shape(task, id);
                 crate::results::rules_dict(py, &lcs_core::ClassifierStore::new(len, alen, 0))
@@ -365,16 +365,14 @@ impl PyExperiment {
                 )));
             }
             return Ok(match t.learner() {
-                TrialLearner::Lcs(lcs_core::Lcs::Strength(_)) => "strength",
-                TrialLearner::Lcs(lcs_core::Lcs::Xcs(_)) => "xcs",
+                TrialLearner::Lcs(l) => l.kind(),
                 other => other.name(),
             });
         }
         let id = slot_id(lcs)?;
         let exp = robot(&guard, "learner_kind")?;
         Ok(match exp.controller().slot(id).learner() {
-            dlcs::slots::SlotLearner::Lcs(lcs_core::Lcs::Strength(_)) => "strength",
-            dlcs::slots::SlotLearner::Lcs(lcs_core::Lcs::Xcs(_)) => "xcs",
+            dlcs::slots::SlotLearner::Lcs(l) => l.kind(),
             dlcs::slots::SlotLearner::Table(_) => "table",
             dlcs::slots::SlotLearner::Oracle => "oracle",
             dlcs::slots::SlotLearner::Random => "random",

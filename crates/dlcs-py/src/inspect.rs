@@ -193,7 +193,7 @@ pub fn probe_dict<'py>(
     let rows = match lcs {
         Some(lcs_core::Lcs::Strength(cs)) => probe_strength(cs, messages, draws, seed),
         Some(lcs_core::Lcs::Xcs(x)) => probe_xcs(x, messages),
-        None => ProbeRows::default(),
+        Some(_) | None => ProbeRows::default(),
     };
     let d = PyDict::new(py);
     d.set_item("message", rows.message.into_pyarray(py))?;

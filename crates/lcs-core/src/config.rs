@@ -14,17 +14,45 @@ use crate::oscillation::Oscillation;
 use crate::taxation::{TaxConfig, TaxRule};
 use crate::xcs::config::XcsConfig;
 
-/// Which classifier system an `LcsConfig` builds (`lcs_core::Lcs::new`): the strength-based
-/// cycle of this crate's `ClassifierSystem` (SCS and the thesis's enhancements, configured by
-/// the other fields) or XCS, whose parameters all live in the variant
-/// (`{ kind = "xcs", beta = 0.2, ... }`; the shared fields condition_len, action_len, population
-/// = N, p_general = P# and initial_rules apply to both).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Algorithm {
-    Strength {},
-    Xcs(XcsConfig),
+/// `Algorithm` and its per-learner facts, from the one list (`learner_list.rs`).
+macro_rules! algorithm {
+    ($($kind:literal $variant:ident $config:tt => $learner:ty, rows $rows:ident, tag $tag:literal,
+       strength_sections $strength:literal;)*) => {
+        /// Which classifier system an `LcsConfig` builds (`lcs_core::Lcs::new`): the strength-based
+        /// cycle of this crate's `ClassifierSystem` (SCS and the thesis's enhancements, configured by
+        /// the other fields) or XCS, whose parameters all live in the variant
+        /// (`{ kind = "xcs", beta = 0.2, ... }`; the shared fields condition_len, action_len, population
+        /// = N, p_general = P# and initial_rules apply to both).
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+        #[serde(tag = "kind", deny_unknown_fields)]
+        #[non_exhaustive]
+        pub enum Algorithm {
+            $(#[serde(rename = $kind)] $variant $config,)*
+        }
+
+        impl Algorithm {
+            /// Every `kind`, in the list's order.
+            pub const KINDS: &'static [&'static str] = &[$($kind),*];
+
+            /// The `kind` this algorithm is written with (`"strength"`).
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(Algorithm::$variant { .. } => $kind,)*
+                }
+            }
+
+            /// Whether the learner reads `LcsConfig`'s strength-based sections (`auction`, `tax`,
+            /// `payment`, `covering`, `ga`, `oscillation`, `initial_strength`, `strength_min`);
+            /// the others refuse a text that sets them (docs/DECISIONS.md R3).
+            pub fn reads_strength_sections(&self) -> bool {
+                match self {
+                    $(Algorithm::$variant { .. } => $strength,)*
+                }
+            }
+        }
+    };
 }
+learners!(algorithm);
 
 impl Default for Algorithm {
     fn default() -> Self {
@@ -262,16 +290,17 @@ impl LcsConfig {
         base: &serde_json::Value,
         whose: &str,
     ) -> Result<(), Error> {
-        if !matches!(self.algorithm, Algorithm::Xcs(_)) {
+        if self.algorithm.reads_strength_sections() {
             return Ok(());
         }
+        let kind = self.algorithm.kind();
         for (key, why) in STRENGTH_ONLY {
             let Some(given) = over.get(key) else { continue };
             if let Some((field, value)) = first_difference(given, base.get(key), key.to_string()) {
                 return Err(Error::Config {
                     field,
                     message: format!(
-                        "{value}: {whose} algorithm is xcs, which {why}; this field applies \
+                        "{value}: {whose} algorithm is {kind}, which {why}; this field applies \
                          to algorithm kind = \"strength\""
                     ),
                 });

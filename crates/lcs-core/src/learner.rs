@@ -18,6 +18,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::LcsConfig;
+use crate::error::Error;
+
 /// What every learner counts (the strength-based system fills all of them; XCS and the table
 /// the ones that apply).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -92,4 +95,47 @@ pub fn run_single_step<L: Learner + ?Sized>(
             correct
         })
         .collect()
+}
+
+/// The classifier that acted in the last step (see [`crate::Lcs::acted_rule`]), by value: a
+/// recorder can keep it per iteration in pre-sized columns without formatting text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActedRule {
+    /// Row in the population at that step.
+    pub index: u32,
+    /// First word of the condition's care and value masks (a condition of up to 64 bits).
+    pub care: u64,
+    pub value: u64,
+    pub action: u64,
+}
+
+/// A classifier system that an [`LcsConfig`] builds and [`crate::Lcs`] holds: each learner of
+/// the list (`learner_list.rs`) implements it, and `Lcs`'s match arms delegate to it.
+pub trait ClassifierLearner: Learner + Sized {
+    /// One classifier as the rules listing shows it (a variant of [`crate::Rules`]).
+    type Row;
+    /// The learner `config` describes (its `algorithm` names this learner).
+    fn new(config: LcsConfig, seed: u64) -> Result<Self, Error>;
+    /// A population of exactly `rules` (`cond:action [strength]`).
+    fn from_rules(config: LcsConfig, rules: &[&str], seed: u64) -> Result<Self, Error>;
+    fn config(&self) -> &LcsConfig;
+    /// Number of (macro-)classifiers.
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    fn rules(&self) -> Vec<Self::Row>;
+    /// The classifier that acted in the last `step` (see [`crate::Lcs::acted_rule`]).
+    fn acted_rule(&self) -> Option<ActedRule>;
+    /// See [`run_single_step`]; panics unless `condition_len <= 64`.
+    fn run_single_step(
+        &mut self,
+        messages: &[u64],
+        rewarded_action: &[u64],
+        reward: f64,
+        punishment: f64,
+    ) -> Vec<bool>;
+    /// Whole state (a checkpoint body, without [`crate::Lcs`]'s tag byte).
+    fn to_bytes(&self) -> Vec<u8>;
+    fn from_bytes(bytes: &[u8]) -> Result<Self, Error>;
 }

@@ -31,6 +31,9 @@
 //! assert!(report.accuracy_last(1_000) > 0.95);
 //! ```
 
+#[macro_use]
+mod learner_list;
+
 pub mod auction;
 pub mod bucket_brigade;
 pub mod condition;

@@ -16,7 +16,7 @@ use crate::config::LcsConfig;
 use crate::covering::{self, CoverCtx, CoverScratch, Covering, WeakMatchOf};
 use crate::error::Error;
 use crate::ga::{GaScratch, GaStats};
-use crate::learner::Learner;
+use crate::learner::{ActedRule, ClassifierLearner, Learner};
 pub use crate::learner::Counters;
 use crate::ledger::Ledger;
 use crate::oscillation::{self, Oscillation};
@@ -27,6 +27,22 @@ use crate::store::{ClassifierStore, NewClassifier, Origin};
 /// `old_winner` after `end_problem`: no classifier is paid by the next winner. A value, not a
 /// new field, so that the checkpoint format stays as it is.
 const NO_OLD_WINNER: usize = usize::MAX;
+
+/// One strength-based classifier as the rules listing shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StrengthRule {
+    /// Row in the population.
+    pub index: usize,
+    /// `condition:action`.
+    pub rule: String,
+    pub strength: f64,
+    /// Non-# positions.
+    pub specificity: u32,
+    pub n_match: u64,
+    pub n_win: u64,
+    pub n_rew: u64,
+    pub n_pun: u64,
+}
 
 /// What happened in the current cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -102,7 +118,7 @@ impl ClassifierSystem {
         if !matches!(config.algorithm, crate::config::Algorithm::Strength {}) {
             return Err(Error::config(
                 "algorithm.kind",
-                "\"xcs\"",
+                format!("\"{}\"", config.algorithm.kind()),
                 "\"strength\" for a ClassifierSystem (build an Xcs, or lcs_core::Lcs, for XCS)",
             ));
         }
@@ -626,5 +642,64 @@ impl Learner for ClassifierSystem {
     }
     fn counters(&self) -> Counters {
         *ClassifierSystem::counters(self)
+    }
+}
+
+impl ClassifierLearner for ClassifierSystem {
+    type Row = StrengthRule;
+    fn new(config: LcsConfig, seed: u64) -> Result<Self, Error> {
+        ClassifierSystem::new(config, seed)
+    }
+    fn from_rules(config: LcsConfig, rules: &[&str], seed: u64) -> Result<Self, Error> {
+        ClassifierSystem::from_rules(config, rules, seed)
+    }
+    fn config(&self) -> &LcsConfig {
+        ClassifierSystem::config(self)
+    }
+    fn len(&self) -> usize {
+        self.store.len()
+    }
+    fn rules(&self) -> Vec<StrengthRule> {
+        let st = &self.store;
+        (0..st.len())
+            .map(|i| StrengthRule {
+                index: i,
+                rule: st.rule_string(i),
+                strength: st.strengths()[i],
+                specificity: st.specificities()[i],
+                n_match: st.n_match()[i],
+                n_win: st.n_win()[i],
+                n_rew: st.n_rew()[i],
+                n_pun: st.n_pun()[i],
+            })
+            .collect()
+    }
+    /// The auction's winner (the old winner on the fallback path).
+    fn acted_rule(&self) -> Option<ActedRule> {
+        let (st, w) = (&self.store, self.winner);
+        if st.words() != 1 || w >= st.len() {
+            return None;
+        }
+        Some(ActedRule {
+            index: w as u32,
+            care: st.care(w)[0],
+            value: st.value(w)[0],
+            action: st.action(w),
+        })
+    }
+    fn run_single_step(
+        &mut self,
+        messages: &[u64],
+        rewarded_action: &[u64],
+        reward: f64,
+        punishment: f64,
+    ) -> Vec<bool> {
+        ClassifierSystem::run_single_step(self, messages, rewarded_action, reward, punishment)
+    }
+    fn to_bytes(&self) -> Vec<u8> {
+        ClassifierSystem::to_bytes(self)
+    }
+    fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        ClassifierSystem::from_bytes(bytes)
     }
 }

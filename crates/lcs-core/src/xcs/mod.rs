@@ -44,7 +44,7 @@ use crate::condition::{Rule, words_for};
 use crate::config::{Algorithm, LcsConfig};
 use crate::error::Error;
 use crate::rng::{self, Rng};
-use crate::learner::Counters;
+use crate::learner::{ActedRule, ClassifierLearner, Counters};
 
 /// XCS events beyond [`Counters`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -244,7 +244,7 @@ impl Xcs {
         let Algorithm::Xcs(params) = config.algorithm else {
             return Err(Error::config(
                 "algorithm.kind",
-                "\"strength\"",
+                format!("\"{}\"", config.algorithm.kind()),
                 "\"xcs\" for an XCS (build a ClassifierSystem, or lcs_core::Lcs, for the strength-based cycle)",
             ));
         };
@@ -932,6 +932,63 @@ impl crate::learner::Learner for Xcs {
     }
     fn counters(&self) -> Counters {
         self.counters
+    }
+}
+
+impl ClassifierLearner for Xcs {
+    type Row = XcsRule;
+    fn new(config: LcsConfig, seed: u64) -> Result<Self, Error> {
+        Xcs::new(config, seed)
+    }
+    fn from_rules(config: LcsConfig, rules: &[&str], seed: u64) -> Result<Self, Error> {
+        Xcs::from_rules(config, rules, seed)
+    }
+    fn config(&self) -> &LcsConfig {
+        Xcs::config(self)
+    }
+    fn len(&self) -> usize {
+        self.population.len()
+    }
+    fn rules(&self) -> Vec<XcsRule> {
+        Xcs::rules(self)
+    }
+    /// The member of [A] with the largest fitness, the largest weight in PA(a) = Σ p·F / Σ F
+    /// (Butz & Wilson 2001, sec. 3.3); ties to the first member of [A]; `None` when [A] is
+    /// empty (XCS then acts at random).
+    fn acted_rule(&self) -> Option<ActedRule> {
+        let pop = &self.population;
+        if pop.words() != 1 {
+            return None;
+        }
+        let f = pop.fitnesses();
+        let best = self.action_set.iter().map(|&k| k as usize).fold(
+            None,
+            |b: Option<usize>, k| match b {
+                Some(b) if f[b] >= f[k] => Some(b),
+                _ => Some(k),
+            },
+        )?;
+        Some(ActedRule {
+            index: best as u32,
+            care: pop.care(best)[0],
+            value: pop.value(best)[0],
+            action: pop.actions()[best],
+        })
+    }
+    fn run_single_step(
+        &mut self,
+        messages: &[u64],
+        rewarded_action: &[u64],
+        reward: f64,
+        punishment: f64,
+    ) -> Vec<bool> {
+        Xcs::run_single_step(self, messages, rewarded_action, reward, punishment)
+    }
+    fn to_bytes(&self) -> Vec<u8> {
+        Xcs::to_bytes(self)
+    }
+    fn from_bytes(bytes: &[u8]) -> Result<Self, Error> {
+        Xcs::from_bytes(bytes)
     }
 }
 
