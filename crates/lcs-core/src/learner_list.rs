@@ -22,6 +22,7 @@ macro_rules! learners {
         $then! {
             "strength" Strength {} => crate::system::ClassifierSystem, rows Strength, tag 0, strength_sections true;
             "xcs" Xcs (crate::xcs::config::XcsConfig) => crate::xcs::Xcs, rows Xcs, tag 1, strength_sections false;
+            "zcs" Zcs (crate::zcs::config::ZcsConfig) => crate::zcs::Zcs, rows Strength, tag 2, strength_sections true;
         }
     };
 }

@@ -55,6 +55,7 @@ pub mod table;
 pub mod tasks;
 pub mod taxation;
 pub mod xcs;
+pub mod zcs;
 
 pub use config::{Algorithm, LcsConfig};
 pub use error::Error;
@@ -66,3 +67,4 @@ pub use store::ClassifierStore;
 pub use system::{ClassifierSystem, Counters, StepRecord};
 pub use table::{TableConfig, TableLearner};
 pub use xcs::{Xcs, XcsConfig};
+pub use zcs::{Zcs, ZcsConfig};
