@@ -147,6 +147,13 @@ class XcsSelectionTournament(Record):
 
 
 @dataclass(kw_only=True)
+class AlgorithmZcs(Record):
+    """`{ kind = "zcs" }`."""
+    TAG: ClassVar[tuple[str, str]] = ('kind', 'zcs')
+    kind: Literal['zcs'] = field(default='zcs', init=False)
+
+
+@dataclass(kw_only=True)
 class AuctionConfig(Record):
     bid1: float = 1.0
     """The bid's constant term (SCS `bid1`)."""
@@ -498,7 +505,7 @@ class TaxRuleEnhanced(Record):
     tau_idle: float = 100.0
 
 
-Algorithm: TypeAlias = AlgorithmStrength | AlgorithmXcs
+Algorithm: TypeAlias = AlgorithmStrength | AlgorithmXcs | AlgorithmZcs
 XcsCrossover: TypeAlias = XcsCrossoverUniform | XcsCrossoverOnePoint | XcsCrossoverTwoPoint
 XcsSelection: TypeAlias = XcsSelectionRoulette | XcsSelectionTournament
 Selection: TypeAlias = SelectionMax | SelectionRoulette | SelectionRewardRate
@@ -512,4 +519,4 @@ Oscillation: TypeAlias = OscillationOff | OscillationMutespec
 PaymentRule: TypeAlias = PaymentRuleStandard | PaymentRuleGated
 TaxRule: TypeAlias = TaxRuleStandard | TaxRuleEnhanced
 
-__all__ = ['Algorithm', 'AlgorithmStrength', 'AlgorithmXcs', 'AuctionConfig', 'AuctionRule', 'AuctionRuleEffectiveBidBias', 'AuctionRuleNecessity', 'AuctionRuleSpecificity', 'AuctionRuleStandard', 'AuctionRuleSubsetPriority', 'AuctionRuleVarianceSensitive', 'ChildStrength', 'ChildStrengthFraction', 'ChildStrengthParentsMean', 'ChildStrengthPopulationMean', 'Covering', 'CoveringCoverEffector', 'CoveringGeneraliseNearest', 'CoveringMultiAction', 'CoveringNone', 'CoveringRandom', 'CoveringSpecialise', 'Crossover', 'CrossoverOnePoint', 'CrossoverScsSites', 'CrossoverTwoPoint', 'CrossoverUniform', 'ErrorUpdate', 'GaConfig', 'GaScope', 'GaScopeMatchSet', 'GaScopeMatchSetParents', 'GaScopePopulation', 'GaTrigger', 'GaTriggerNever', 'GaTriggerPeriod', 'GaTriggerSteadyState', 'GaTriggerSteadyStateAnalytic', 'LcsConfig', 'Oscillation', 'OscillationMutespec', 'OscillationOff', 'PaymentConfig', 'PaymentRule', 'PaymentRuleGated', 'PaymentRuleStandard', 'Selection', 'SelectionMax', 'SelectionRewardRate', 'SelectionRoulette', 'TaxConfig', 'TaxRule', 'TaxRuleEnhanced', 'TaxRuleStandard', 'WeakMatchOf', 'XcsCrossover', 'XcsCrossoverOnePoint', 'XcsCrossoverTwoPoint', 'XcsCrossoverUniform', 'XcsSelection', 'XcsSelectionRoulette', 'XcsSelectionTournament']
+__all__ = ['Algorithm', 'AlgorithmStrength', 'AlgorithmXcs', 'AlgorithmZcs', 'AuctionConfig', 'AuctionRule', 'AuctionRuleEffectiveBidBias', 'AuctionRuleNecessity', 'AuctionRuleSpecificity', 'AuctionRuleStandard', 'AuctionRuleSubsetPriority', 'AuctionRuleVarianceSensitive', 'ChildStrength', 'ChildStrengthFraction', 'ChildStrengthParentsMean', 'ChildStrengthPopulationMean', 'Covering', 'CoveringCoverEffector', 'CoveringGeneraliseNearest', 'CoveringMultiAction', 'CoveringNone', 'CoveringRandom', 'CoveringSpecialise', 'Crossover', 'CrossoverOnePoint', 'CrossoverScsSites', 'CrossoverTwoPoint', 'CrossoverUniform', 'ErrorUpdate', 'GaConfig', 'GaScope', 'GaScopeMatchSet', 'GaScopeMatchSetParents', 'GaScopePopulation', 'GaTrigger', 'GaTriggerNever', 'GaTriggerPeriod', 'GaTriggerSteadyState', 'GaTriggerSteadyStateAnalytic', 'LcsConfig', 'Oscillation', 'OscillationMutespec', 'OscillationOff', 'PaymentConfig', 'PaymentRule', 'PaymentRuleGated', 'PaymentRuleStandard', 'Selection', 'SelectionMax', 'SelectionRewardRate', 'SelectionRoulette', 'TaxConfig', 'TaxRule', 'TaxRuleEnhanced', 'TaxRuleStandard', 'WeakMatchOf', 'XcsCrossover', 'XcsCrossoverOnePoint', 'XcsCrossoverTwoPoint', 'XcsCrossoverUniform', 'XcsSelection', 'XcsSelectionRoulette', 'XcsSelectionTournament']
