@@ -1,5 +1,5 @@
 //! The contract every learner of lcs-core offers the task that drives it: one decision per
-//! cycle, its reinforcement, the end of the cycle. The strength-based [`ClassifierSystem`], the
+//! cycle, its reinforcement, the end of the cycle. The strength-based [`crate::ClassifierSystem`], the
 //! accuracy-based XCS and the reference [`crate::table::TableLearner`] implement it, so a task
 //! (the multiplexer, a maze, a slot of the robot's hierarchy) drives any of them unchanged.
 //!
@@ -16,7 +16,29 @@
 //! but its counters. [`Learner::set_explore`] tells learners with explore / exploit trials
 //! (XCS, the table) which kind the next cycles are; learners without them ignore it.
 
-use crate::system::{ClassifierSystem, Counters};
+use serde::{Deserialize, Serialize};
+
+use crate::config::LcsConfig;
+use crate::error::Error;
+
+/// What every learner counts (the strength-based system fills all of them; XCS and the table
+/// the ones that apply).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Counters {
+    /// Major cycles completed (`end_cycle` calls).
+    pub cycles: u64,
+    /// Cycles completed with learning on (the GA period counts these).
+    pub learning_cycles: u64,
+    pub ga_calls: u64,
+    /// Covering events (approaches A-D: cycles that covered; cover-effector: punished wins
+    /// that were copied).
+    pub cover_events: u64,
+    /// Classifiers created by covering (k per event under approach D).
+    pub covered_classifiers: u64,
+    pub fallback_events: u64,
+    /// Mutespec events (B17).
+    pub mutespec_events: u64,
+}
 
 pub trait Learner {
     /// Decide on `message` (`words_for(condition_len)` words); returns the action.
@@ -75,29 +97,45 @@ pub fn run_single_step<L: Learner + ?Sized>(
         .collect()
 }
 
-impl Learner for ClassifierSystem {
-    #[inline]
-    fn step(&mut self, message: &[u64]) -> u64 {
-        ClassifierSystem::step(self, message)
+/// The classifier that acted in the last step (see [`crate::Lcs::acted_rule`]), by value: a
+/// recorder can keep it per iteration in pre-sized columns without formatting text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActedRule {
+    /// Row in the population at that step.
+    pub index: u32,
+    /// First word of the condition's care and value masks (a condition of up to 64 bits).
+    pub care: u64,
+    pub value: u64,
+    pub action: u64,
+}
+
+/// A classifier system that an [`LcsConfig`] builds and [`crate::Lcs`] holds: each learner of
+/// the list (`learner_list.rs`) implements it, and `Lcs`'s match arms delegate to it.
+pub trait ClassifierLearner: Learner + Sized {
+    /// One classifier as the rules listing shows it (a variant of [`crate::Rules`]).
+    type Row;
+    /// The learner `config` describes (its `algorithm` names this learner).
+    fn new(config: LcsConfig, seed: u64) -> Result<Self, Error>;
+    /// A population of exactly `rules` (`cond:action [strength]`).
+    fn from_rules(config: LcsConfig, rules: &[&str], seed: u64) -> Result<Self, Error>;
+    fn config(&self) -> &LcsConfig;
+    /// Number of (macro-)classifiers.
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
     }
-    #[inline]
-    fn reinforce(&mut self, reward: f64) {
-        ClassifierSystem::reinforce(self, reward)
-    }
-    #[inline]
-    fn end_cycle(&mut self) {
-        ClassifierSystem::end_cycle(self)
-    }
-    fn end_problem(&mut self) {
-        ClassifierSystem::end_problem(self)
-    }
-    fn set_learning(&mut self, on: bool) {
-        ClassifierSystem::set_learning(self, on)
-    }
-    fn learning(&self) -> bool {
-        ClassifierSystem::learning(self)
-    }
-    fn counters(&self) -> Counters {
-        *ClassifierSystem::counters(self)
-    }
+    fn rules(&self) -> Vec<Self::Row>;
+    /// The classifier that acted in the last `step` (see [`crate::Lcs::acted_rule`]).
+    fn acted_rule(&self) -> Option<ActedRule>;
+    /// See [`run_single_step`]; panics unless `condition_len <= 64`.
+    fn run_single_step(
+        &mut self,
+        messages: &[u64],
+        rewarded_action: &[u64],
+        reward: f64,
+        punishment: f64,
+    ) -> Vec<bool>;
+    /// Whole state (a checkpoint body, without [`crate::Lcs`]'s tag byte).
+    fn to_bytes(&self) -> Vec<u8>;
+    fn from_bytes(bytes: &[u8]) -> Result<Self, Error>;
 }

@@ -31,6 +31,9 @@
 //! assert!(report.accuracy_last(1_000) > 0.95);
 //! ```
 
+#[macro_use]
+mod learner_list;
+
 pub mod auction;
 pub mod bucket_brigade;
 pub mod condition;
@@ -52,6 +55,7 @@ pub mod table;
 pub mod tasks;
 pub mod taxation;
 pub mod xcs;
+pub mod zcs;
 
 pub use config::{Algorithm, LcsConfig};
 pub use error::Error;
@@ -63,3 +67,4 @@ pub use store::ClassifierStore;
 pub use system::{ClassifierSystem, Counters, StepRecord};
 pub use table::{TableConfig, TableLearner};
 pub use xcs::{Xcs, XcsConfig};
+pub use zcs::{Zcs, ZcsConfig};
