@@ -133,6 +133,8 @@ fn msz(exp: &mut Experiment) {
                 sum[id.index()] += match l {
                     lcs_core::Lcs::Strength(s) => s.match_set().len(),
                     lcs_core::Lcs::Xcs(x) => x.match_set().len(),
+                    lcs_core::Lcs::Zcs(z) => z.inner().match_set().len(),
+                    _ => 0,
                 } as u64;
             }
         }
