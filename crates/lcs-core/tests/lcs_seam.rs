@@ -31,7 +31,7 @@ fn algorithm_is_a_kind_tagged_field_defaulting_to_strength() {
     assert_eq!(LcsConfig::from_json(&c.to_json()).unwrap(), c);
     for (json, needle) in [
         (r#"{"algorithm": {"kind": "xcs", "betta": 0.1}}"#, "betta"),
-        (r#"{"algorithm": {"kind": "zcs"}}"#, "zcs"),
+        (r#"{"algorithm": {"kind": "xcsf"}}"#, "xcsf"),
         (
             r#"{"algorithm": {"kind": "xcs", "mu": 2}}"#,
             "'algorithm.mu' = 2",
