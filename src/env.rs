@@ -169,6 +169,8 @@ pub struct RobotEnv {
     trials: Rng,
     t: u64,
     s: Sensing,
+    /// The distance fields of the path profile and the geodesic judge ([`crate::task::sense`]).
+    paths: Option<crate::task::Paths>,
 }
 
 impl RobotEnv {
@@ -204,6 +206,7 @@ impl RobotEnv {
             trials: seeded(derive_seed(seed, SCHEDULE_STREAM)),
             t: 0,
             s,
+            paths: None,
         };
         if env.task == EnvTask::Avoid {
             // Fail now, not mid-episode, on a layout that cannot pose the trials.
@@ -260,7 +263,7 @@ impl RobotEnv {
             }
             EnvTask::Chase | EnvTask::Robot => {}
         }
-        self.s = self.world.sense();
+        self.s = crate::task::sense(&self.world, &mut self.paths, &self.encoder);
     }
 
     /// The slot whose reinforcement programme judges a move on `s`.
@@ -478,6 +481,7 @@ mod tests {
             (SensorProfile::Thesis, false),
             (SensorProfile::Feasible, false),
             (SensorProfile::Feasible, true),
+            (SensorProfile::Path, false),
         ] {
             let mut cfg = ExperimentConfig::default();
             cfg.task.sensors = sensors;

@@ -557,15 +557,7 @@ impl Experiment {
     /// correct sets and gains made path-aware under the geodesic judge.
     #[inline]
     fn sense(&mut self) -> Sensing {
-        let mut s = self.world.sense();
-        if self.controller.task().judge == Judge::Geodesic {
-            let paths = match &mut self.paths {
-                Some(p) if p.fits(&self.world) => p,
-                slot => slot.insert(Paths::new(&self.world)),
-            };
-            paths.refine(&self.world, &mut s);
-        }
-        s
+        crate::task::sense(&self.world, &mut self.paths, self.controller.task())
     }
 
     /// Execute the move and let the objects move; count the events (`t`: the phase

@@ -21,7 +21,7 @@ Profile: TypeAlias = Literal['standard', 'thesis']
 WorldsPer: TypeAlias = Literal['run', 'phase', 'episode']
 CoordinatorInputs: TypeAlias = Literal['flags', 'sensors']
 Judge: TypeAlias = Literal['local', 'geodesic']
-SensorProfile: TypeAlias = Literal['thesis', 'feasible']
+SensorProfile: TypeAlias = Literal['thesis', 'feasible', 'path']
 
 
 @dataclass(kw_only=True)

@@ -164,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common_options(diag, config_help="experiment config (TOML); fields not given keep their defaults",
                     runs_help="number of runs (default 15)", out_help="output folder (default diagnose/)")
     diag.set_defaults(func=cmd_diagnose, out=Path("diagnose"))
-    diag.add_argument("--sensors", choices=["thesis", "feasible"], help="override task.sensors")
+    diag.add_argument("--sensors", choices=["thesis", "feasible", "path"], help="override task.sensors")
 
     sw = sub.add_parser(
         "sweep",

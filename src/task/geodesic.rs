@@ -57,7 +57,13 @@ pub struct Paths {
     goal: DistanceField,
     lair: DistanceField,
     object: Option<DistanceField>,
+    /// The descent from the robot, reused by [`Paths::waypoint`].
+    chain: Vec<Vector>,
 }
+
+/// Cells of the path [`Paths::waypoint`] looks along (0.5 each: longer than any path of the
+/// 40 x 40 arena that stays in sight).
+const WAYPOINT_CELLS: usize = 256;
 
 impl Paths {
     pub fn new(world: &World) -> Paths {
@@ -68,6 +74,7 @@ impl Paths {
             goal: DistanceField::new(&grid, world.goal()),
             lair: DistanceField::new(&grid, world.lair_centre()),
             object: None,
+            chain: Vec::with_capacity(WAYPOINT_CELLS),
             grid,
         }
     }
@@ -100,6 +107,47 @@ impl Paths {
             step,
         )
         .distance(&self.grid, r)
+    }
+
+    /// The point the robot aims at under `task.target_sector = "path"` (docs/DECISIONS.md
+    /// W11): the target itself when the robot's disc can slide straight to it (or obstacles
+    /// are off), else the farthest point of the shortest path around obstacles that the robot
+    /// sees. The path is the field's steepest descent from the robot; the last point in sight
+    /// is found by bisection along it (sight lost once is taken as lost: the descent bends
+    /// round the obstacle that hides the rest).
+    pub fn waypoint(&mut self, world: &World) -> Vector {
+        let r = world.state().robot;
+        let t = world.target();
+        if !world.config().obstacles_enabled || world.segment_clear(r, t) {
+            return t;
+        }
+        let field = field_for(
+            &self.grid,
+            &self.goal,
+            &mut self.object,
+            world.state().carrying,
+            t,
+            r,
+            world.config().step,
+        );
+        field.descent(&self.grid, r, WAYPOINT_CELLS, &mut self.chain);
+        let chain = &self.chain;
+        // chain[lo] in sight (or lo = 0: the robot's own cell, the best there is), chain[hi]
+        // not.
+        let (mut lo, mut hi) = (0, chain.len());
+        if hi == 0 {
+            return t;
+        }
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if world.segment_clear(r, chain[mid]) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        // The robot's own cell says no direction: at least the next one along the path.
+        chain[lo.max(1).min(chain.len() - 1)]
     }
 
     /// Rewrite `s`'s correct sets and gains to follow the path (see the module doc). `s` must
@@ -259,6 +307,43 @@ mod tests {
         let mut s = local;
         paths.refine(&w, &mut s);
         assert_eq!(s, local);
+    }
+
+    #[test]
+    fn in_the_open_the_path_profile_senses_as_the_thesis() {
+        let mut w = World::new(WorldConfig::default(), 1).unwrap();
+        w.place(Vector::new(20.0, 20.0), Vector::new(24.0, 22.0))
+            .unwrap();
+        let mut paths = Paths::new(&w);
+        assert_eq!(paths.waypoint(&w), w.target());
+        assert_eq!(w.sense_towards(paths.waypoint(&w)), w.sense());
+    }
+
+    #[test]
+    fn in_the_u_trap_the_path_profile_points_out_of_the_mouth() {
+        let mut w = world("u_trap");
+        // Carrying, robot under the U's closed back; the goal is due north beyond it.
+        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0)).unwrap();
+        w.set_carrying(true);
+        let mut paths = Paths::new(&w);
+        let local = w.sense();
+        assert!(local.blocked, "north is the back of the U");
+        let waypoint = paths.waypoint(&w);
+        assert_ne!(waypoint, w.target());
+        assert!(w.segment_clear(w.state().robot, waypoint), "the waypoint is in sight");
+        let before = paths.distance_to_target(&w);
+        // The waypoint lies on the path: nearer the goal along it than the robot is.
+        let mut there = w.clone();
+        there.place(waypoint, Vector::new(5.0, 5.0)).unwrap();
+        there.set_carrying(true);
+        assert!(paths.distance_to_target(&there) < before - 1.0);
+        let s = w.sense_towards(waypoint);
+        assert_ne!(s.target_sector, local.target_sector);
+        assert!(!s.blocked, "the path's sector is free: {s:?}");
+        // Following the sector's move shortens the path.
+        let mut s_geodesic = s;
+        paths.refine(&w, &mut s_geodesic);
+        assert!(s_geodesic.gain_target[s.target_sector as usize] > 0.0);
     }
 
     #[test]

@@ -18,6 +18,30 @@ pub use geodesic::{Judge, Paths};
 pub use judge::{correct, correct_outputs, oracle_output, reward};
 pub use sensors::{CoordinatorInputs, SensorProfile, TaskConfig};
 
+/// The pre-move state as `task` senses and judges it, for the experiment and the Gymnasium env
+/// alike: `world.sense()`, with d* towards the path's waypoint under the `path` profile and the
+/// correct sets along the path under the geodesic judge. `paths` holds the world's distance
+/// fields, built on first need and again when the world's geometry changed.
+pub fn sense(world: &sim2d::World, paths: &mut Option<Paths>, task: &TaskConfig) -> sim2d::Sensing {
+    let follows_path = task.sensors.follows_path();
+    if !follows_path && task.judge == Judge::Local {
+        return world.sense();
+    }
+    let paths = match paths {
+        Some(p) if p.fits(world) => p,
+        slot => slot.insert(Paths::new(world)),
+    };
+    let mut s = if follows_path {
+        world.sense_towards(paths.waypoint(world))
+    } else {
+        world.sense()
+    };
+    if task.judge == Judge::Geodesic {
+        paths.refine(world, &mut s);
+    }
+    s
+}
+
 /// Bits of a basic slot's output: flag + 3-bit direction.
 pub const BASIC_ACTION_BITS: usize = 4;
 /// Bits of a coordinator's output.

@@ -39,6 +39,17 @@ pub enum SensorProfile {
     Thesis,
     /// L2 and L3 (and L1 with `l1_mask`) add the 8-bit mask of infeasible moves: 12 bits.
     Feasible,
+    /// `feasible`'s messages with the sector of T (d*, and blocked and the avoid set with it)
+    /// towards the farthest point of the shortest path around obstacles that the robot sees,
+    /// the target itself when it is in sight (docs/DECISIONS.md W11).
+    Path,
+}
+
+impl SensorProfile {
+    /// Does d* point along the path (else at the target, the thesis's straight line)?
+    pub const fn follows_path(self) -> bool {
+        matches!(self, SensorProfile::Path)
+    }
 }
 
 /// What the coordinators read as their request bit.
@@ -83,7 +94,7 @@ impl TaskConfig {
 
     /// Does slot `id`'s message carry the infeasible-move mask?
     pub const fn has_mask(&self, id: LcsId) -> bool {
-        matches!(self.sensors, SensorProfile::Feasible)
+        matches!(self.sensors, SensorProfile::Feasible | SensorProfile::Path)
             && match id {
                 LcsId::L1 => self.l1_mask,
                 LcsId::L2 | LcsId::L3 => true,

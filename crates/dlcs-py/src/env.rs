@@ -90,10 +90,11 @@ impl PyRobotEnv {
             "message" => (None, false, "message"),
             "thesis" => (Some(SensorProfile::Thesis), false, "thesis"),
             "feasible" => (Some(SensorProfile::Feasible), false, "feasible"),
+            "path" => (Some(SensorProfile::Path), false, "path"),
             "raw" => (None, true, "raw"),
             other => {
                 return Err(config_error(format!(
-                    "observation '{other}': expected one of message, thesis, feasible, raw"
+                    "observation '{other}': expected one of message, thesis, feasible, path, raw"
                 )));
             }
         };

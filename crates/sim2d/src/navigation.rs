@@ -536,6 +536,57 @@ impl DistanceField {
         Real::INFINITY
     }
 
+    /// The path from `p` downhill: the centres of the cells of steepest descent (each the
+    /// 8-neighbour with the least field value, lowest index on ties), starting from the cell
+    /// that gives [`DistanceField::distance`] at `p`, until the target's seed cells (a local
+    /// minimum) or `max` cells. Empty when `p` is cut off from the target. `out` is cleared.
+    pub fn descent(&self, grid: &Grid, p: Vector, max: usize, out: &mut Vec<Vector>) {
+        out.clear();
+        let Some(mut k) = self.nearest_cell(grid, p) else {
+            return;
+        };
+        while out.len() < max {
+            out.push(grid.centre(k % grid.nx, k / grid.nx));
+            let mut next = k;
+            for (off, _) in grid.offsets() {
+                // A free cell is never on the border: its neighbours are in the grid.
+                let n = k.wrapping_add_signed(off);
+                if self.dist[n] < self.dist[next] {
+                    next = n;
+                }
+            }
+            if next == k {
+                return;
+            }
+            k = next;
+        }
+    }
+
+    /// The cell whose `D(c) + octile(p - c)` is [`DistanceField::distance`] at `p`.
+    fn nearest_cell(&self, grid: &Grid, p: Vector) -> Option<usize> {
+        let pi = (p.x / CELL).floor() as i64;
+        let pj = (p.y / CELL).floor() as i64;
+        for reach in [1i64, 2] {
+            let mut best: Option<(Real, usize)> = None;
+            for j in (pj - reach).max(0)..=(pj + reach).min(grid.ny as i64 - 1) {
+                for i in (pi - reach).max(0)..=(pi + reach).min(grid.nx as i64 - 1) {
+                    let k = j as usize * grid.nx + i as usize;
+                    let d = self.dist[k];
+                    if d.is_finite() {
+                        let v = d + octile(p - grid.centre(i as usize, j as usize));
+                        if best.is_none_or(|(b, _)| v < b) {
+                            best = Some((v, k));
+                        }
+                    }
+                }
+            }
+            if let Some((_, k)) = best {
+                return Some(k);
+            }
+        }
+        None
+    }
+
     /// The compass move of length `step` from `p` that most shortens [`DistanceField::distance`]
     /// (lowest direction on ties), among the moves whose bit is set in `allowed`; `None` when
     /// no allowed move reaches a finite distance.

@@ -129,12 +129,21 @@ fn step_gains(r: Vector, t: Vector, step: Real, feasible: u8, sign: Real) -> [Re
 
 impl World {
     /// Sense the pre-move state s: messages, blocked, oracle, correct sets and gains.
+    #[inline]
     pub fn sense(&self) -> Sensing {
+        self.sense_towards(self.target())
+    }
+
+    /// [`World::sense`] with the sector of T (d*), blocked, the avoid set and the target's
+    /// gains and correct set measured towards `aim` instead of the target itself: a waypoint
+    /// the robot sees on its path to the target (the caller's choice; `sense` passes the
+    /// target, the thesis's straight line).
+    pub fn sense_towards(&self, aim: Vector) -> Sensing {
         let cfg = &self.config;
         let st = &self.state;
         let (r, c, step) = (st.robot, self.robot_clearance, cfg.step);
         let tol = cfg.tie_tolerance;
-        let target = self.target();
+        let target = aim;
         let carrying = st.carrying;
         let danger = st.danger();
 
