@@ -150,6 +150,37 @@ impl Paths {
         chain[lo.max(1).min(chain.len() - 1)]
     }
 
+    /// The point d* aims at under the `path` profile: `thesis` is the robot's sensing towards
+    /// the target (the straight line). In sight (the straight line serves, as the geodesic
+    /// judge decides it), the target itself; otherwise a point along the move that most
+    /// shortens the path around obstacles among the feasible ones, of the moves tied for best
+    /// the one nearest the bearing of the waypoint in sight ([`Paths::waypoint`]), so that d*
+    /// is the planner's move and a frozen L1 that moves towards d* follows the path.
+    pub fn path_aim(&mut self, world: &World, thesis: &Sensing) -> Vector {
+        let t = world.target();
+        if !world.config().obstacles_enabled {
+            return t;
+        }
+        let r = world.state().robot;
+        let step = world.config().step;
+        let Some(gains) = self.path_gains(world, r, t, thesis.feasible, step, Aim::Target) else {
+            return t;
+        };
+        let best = best(&gains, thesis.feasible);
+        if best == 0 {
+            return t;
+        }
+        let towards = self.waypoint(world) - r;
+        let d = (0..8)
+            .filter(|d| best >> d & 1 == 1)
+            .max_by(|&a, &b| {
+                let (ua, ub) = (DIRECTIONS[a], DIRECTIONS[b]);
+                towards.dot(ua).total_cmp(&towards.dot(ub)).then(b.cmp(&a))
+            })
+            .expect("best is not empty");
+        r + step * DIRECTIONS[d]
+    }
+
     /// Rewrite `s`'s correct sets and gains to follow the path (see the module doc). `s` must
     /// be `world.sense()` of the current state.
     pub fn refine(&mut self, world: &World, s: &mut Sensing) {
@@ -316,7 +347,7 @@ mod tests {
             .unwrap();
         let mut paths = Paths::new(&w);
         assert_eq!(paths.waypoint(&w), w.target());
-        assert_eq!(w.sense_towards(paths.waypoint(&w)), w.sense());
+        assert_eq!(paths.path_aim(&w, &w.sense()), w.target());
     }
 
     #[test]
@@ -337,12 +368,13 @@ mod tests {
         there.place(waypoint, Vector::new(5.0, 5.0)).unwrap();
         there.set_carrying(true);
         assert!(paths.distance_to_target(&there) < before - 1.0);
-        let s = w.sense_towards(waypoint);
+        // d* is the planner's move: feasible, and it shortens the path as much as any move.
+        let s = w.sense_towards(paths.path_aim(&w, &local));
         assert_ne!(s.target_sector, local.target_sector);
-        assert!(!s.blocked, "the path's sector is free: {s:?}");
-        // Following the sector's move shortens the path.
+        assert!(s.feasible >> s.target_sector & 1 == 1, "{s:?}");
         let mut s_geodesic = s;
         paths.refine(&w, &mut s_geodesic);
+        assert!(s_geodesic.correct_target >> s.target_sector & 1 == 1, "{s_geodesic:?}");
         assert!(s_geodesic.gain_target[s.target_sector as usize] > 0.0);
     }
 

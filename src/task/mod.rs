@@ -31,11 +31,13 @@ pub fn sense(world: &sim2d::World, paths: &mut Option<Paths>, task: &TaskConfig)
         Some(p) if p.fits(world) => p,
         slot => slot.insert(Paths::new(world)),
     };
-    let mut s = if follows_path {
-        world.sense_towards(paths.waypoint(world))
-    } else {
-        world.sense()
-    };
+    let mut s = world.sense();
+    if follows_path {
+        let aim = paths.path_aim(world, &s);
+        if aim != world.target() {
+            s = world.sense_towards(aim);
+        }
+    }
     if task.judge == Judge::Geodesic {
         paths.refine(world, &mut s);
     }
