@@ -127,14 +127,21 @@ pub trait ClassifierLearner: Learner + Sized {
     fn rules(&self) -> Vec<Self::Row>;
     /// The classifier that acted in the last `step` (see [`crate::Lcs::acted_rule`]).
     fn acted_rule(&self) -> Option<ActedRule>;
-    /// See [`run_single_step`]; panics unless `condition_len <= 64`.
+    /// [`run_single_step`] on this learner; panics unless `condition_len <= 64` (one word per
+    /// message). The only batch path: no learner has a faster one (docs/DECISIONS.md R10).
     fn run_single_step(
         &mut self,
         messages: &[u64],
         rewarded_action: &[u64],
         reward: f64,
         punishment: f64,
-    ) -> Vec<bool>;
+    ) -> Vec<bool> {
+        assert!(
+            self.config().condition_len <= 64,
+            "run_single_step needs condition_len <= 64"
+        );
+        run_single_step(self, messages, rewarded_action, reward, punishment)
+    }
     /// Whole state (a checkpoint body, without [`crate::Lcs`]'s tag byte).
     fn to_bytes(&self) -> Vec<u8>;
     fn from_bytes(bytes: &[u8]) -> Result<Self, Error>;

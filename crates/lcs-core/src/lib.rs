@@ -60,7 +60,7 @@ pub mod zcs;
 pub use config::{Algorithm, LcsConfig};
 pub use error::Error;
 pub use lcs::{Lcs, Rules};
-pub use learner::Learner;
+pub use learner::{ClassifierLearner, Learner};
 pub use ledger::Ledger;
 pub use steady_state::SteadyStateTrace;
 pub use store::ClassifierStore;

@@ -533,26 +533,6 @@ impl ClassifierSystem {
         self.learning
     }
 
-    /// Single-step batch (e.g. the multiplexer, driven from Python): per message one step, the
-    /// reinforcement `reward` if the action equals `rewarded_action[i]` else `punishment`,
-    /// `end_cycle` and `end_problem` (each trial is a problem). Returns whether each action was
-    /// correct.
-    /// Panics unless `condition_len <= 64` and both slices have the same length.
-    pub fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        assert_eq!(
-            self.store.words(),
-            1,
-            "run_single_step needs condition_len <= 64"
-        );
-        crate::learner::run_single_step(self, messages, rewarded_action, reward, punishment)
-    }
-
     /// This cycle's record.
     pub fn last(&self) -> &StepRecord {
         &self.last
@@ -686,15 +666,6 @@ impl ClassifierLearner for ClassifierSystem {
             value: st.value(w)[0],
             action: st.action(w),
         })
-    }
-    fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        ClassifierSystem::run_single_step(self, messages, rewarded_action, reward, punishment)
     }
     fn to_bytes(&self) -> Vec<u8> {
         ClassifierSystem::to_bytes(self)

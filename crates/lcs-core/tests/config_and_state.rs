@@ -4,7 +4,7 @@ use lcs_core::auction::{AuctionConfig, Selection};
 use lcs_core::bucket_brigade::PaymentConfig;
 use lcs_core::covering::{Covering, WeakMatchOf};
 use lcs_core::ga::{ChildStrength, Crossover, GaConfig, GaScope, GaTrigger};
-use lcs_core::{ClassifierSystem, Error, LcsConfig, tasks};
+use lcs_core::{ClassifierLearner, ClassifierSystem, Error, LcsConfig, tasks};
 
 #[test]
 fn scs_is_the_standard_system_of_b22() {

@@ -6,7 +6,7 @@ mod common;
 use lcs_core::condition::{Condition, Symbol, parse_bits, word_mask};
 use lcs_core::ga::GaTrigger;
 use lcs_core::store::{ClassifierStore, NewClassifier, Origin};
-use lcs_core::{ClassifierSystem, LcsConfig};
+use lcs_core::{ClassifierLearner, ClassifierSystem, LcsConfig};
 use proptest::prelude::*;
 
 fn symbol() -> impl Strategy<Value = Symbol> {

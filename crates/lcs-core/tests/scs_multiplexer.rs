@@ -5,7 +5,7 @@ use lcs_core::auction::AuctionConfig;
 use lcs_core::bucket_brigade::PaymentConfig;
 use lcs_core::ga::{GaConfig, GaTrigger};
 use lcs_core::taxation::TaxConfig;
-use lcs_core::{ClassifierSystem, LcsConfig, tasks};
+use lcs_core::{ClassifierLearner, ClassifierSystem, LcsConfig, tasks};
 
 const PERFECT: [&str; 10] = [
     "###000:0", "###100:1", "##0#01:0", "##1#01:1", "#0##10:0", "#1##10:1", "0###11:0", "1###11:1",

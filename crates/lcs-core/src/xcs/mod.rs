@@ -777,25 +777,6 @@ impl Xcs {
         }
     }
 
-    /// Single-step batch: per message one step, the reinforcement `reward` if the action equals
-    /// `rewarded_action[i]` else `punishment`, `end_cycle` and `end_problem` (each message is a
-    /// problem of one step). Returns whether each action was correct.
-    /// Panics unless `condition_len <= 64` and both slices have the same length.
-    pub fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        assert_eq!(
-            self.population.words(),
-            1,
-            "run_single_step needs condition_len <= 64"
-        );
-        crate::learner::run_single_step(self, messages, rewarded_action, reward, punishment)
-    }
-
     /// The population as rows (condition:action, p, ε, F, κ, num, exp, as, ts).
     pub fn rules(&self) -> Vec<XcsRule> {
         let pop = &self.population;
@@ -974,15 +955,6 @@ impl ClassifierLearner for Xcs {
             value: pop.value(best)[0],
             action: pop.actions()[best],
         })
-    }
-    fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        Xcs::run_single_step(self, messages, rewarded_action, reward, punishment)
     }
     fn to_bytes(&self) -> Vec<u8> {
         Xcs::to_bytes(self)

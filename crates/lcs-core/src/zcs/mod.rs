@@ -69,16 +69,6 @@ impl ClassifierLearner for Zcs {
     fn acted_rule(&self) -> Option<ActedRule> {
         ClassifierLearner::acted_rule(&self.inner)
     }
-    fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        self.inner
-            .run_single_step(messages, rewarded_action, reward, punishment)
-    }
     /// The config (JSON, a postcard string), then the inner system's own bytes.
     fn to_bytes(&self) -> Vec<u8> {
         let mut out = postcard::to_stdvec(&self.config.to_json()).expect("a string serializes");
