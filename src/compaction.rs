@@ -30,12 +30,13 @@ pub struct SlotCompaction {
 pub fn slot_xcs(exp: &Experiment, id: LcsId) -> Result<&lcs_core::Xcs, Error> {
     match exp.controller().slot(id).learner() {
         SlotLearner::Lcs(Lcs::Xcs(x)) => Ok(x),
-        SlotLearner::Lcs(Lcs::Strength(_)) => Err(Error::config(
+        SlotLearner::Lcs(l) if l.as_strength().is_some() => Err(Error::config(
             format!("lcs.{id}.algorithm"),
             format!(
-                "strength: slot {id} is a strength-based classifier system, and compaction keeps \
+                "{}: slot {id} is a strength-based classifier system, and compaction keeps \
                  the rules that carry XCS's prediction array (docs/DECISIONS.md G5); list it \
-                 without --compact (compact=False)"
+                 without --compact (compact=False)",
+                l.kind()
             ),
         )),
         other => {

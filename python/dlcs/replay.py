@@ -57,7 +57,8 @@ def replay_data(exp: Experiment, *, start: int = 0, frames: int | None = None,
                 title: str | None = None) -> dict[str, Any]:
     """The data the HTML replay of ``exp`` embeds (JSON-ready)."""
     tr = _stretch(exp, start, frames)
-    learners = {s: exp._exp.learner_kind(s) for s in SLOTS}
+    # A classifier system of any kind ("lcs": its acted rule is drawn); else the reference's name.
+    learners = {s: "lcs" if exp._exp.rule_rows(s) is not None else exp._exp.learner_kind(s) for s in SLOTS}
     return frames_data(tr, exp.layout(), exp.config.world, learners,
                        title or f"dlcs replay: seed {exp.seed}, phase C iterations "
                                 f"{tr['iteration'][0]}..{tr['iteration'][-1]}")

@@ -64,7 +64,7 @@ class RuleListing:
     """One slot's population (see the module docs)."""
 
     lcs: str
-    algorithm: str  # "strength" or "xcs"
+    algorithm: str  # the rows' shape: "strength" (strength-based: strength, zcs) or "xcs"
     phase: str
     rules: pl.DataFrame  # one row per classifier, with its role in default / exception pairs
     by_message: pl.DataFrame  # one row per (visited message, matching classifier)
@@ -279,8 +279,9 @@ def _trial_listing(exp: Experiment, lcs: str) -> RuleListing:
         raise _core.ConfigError(f"lcs '{lcs}': a run on a benchmark environment ({exp.environment}) has one "
                                 f"learner, '{TRIAL_SLOT}' (dlcs rules RUN_DIR --lcs {TRIAL_SLOT})")
     core = exp._exp
-    kind = core.learner_kind(TRIAL_SLOT)
-    if kind not in ("strength", "xcs"):
+    kind = core.rule_rows(TRIAL_SLOT)
+    if kind is None:
+        kind = core.learner_kind(TRIAL_SLOT)
         raise NotAClassifierSystem(
             f"the learner of this {exp.environment} run is the {kind} (environment.learner = \"{kind}\"), "
             "which has no rules to list")
@@ -306,8 +307,9 @@ def listing(exp: Experiment, lcs: str, phase: str = "C", *, compact: bool = Fals
     if lcs not in SLOTS:
         raise _core.ConfigError(f"lcs '{lcs}': expected one of {', '.join(SLOTS)}")
     core = exp._exp
-    kind = core.learner_kind(lcs)
-    if kind not in ("strength", "xcs"):
+    kind = core.rule_rows(lcs)
+    if kind is None:
+        kind = core.learner_kind(lcs)
         raise NotAClassifierSystem(
             f"slot {lcs} is not a classifier system: its learner is the {kind} "
             f"(learners.{lcs}.kind = \"{kind}\"), which has no rules to list")
@@ -373,8 +375,8 @@ def _compacted_listing(exp: Experiment, lcs: str, phase: str) -> RuleListing:
                              "visited messages to compact over; list it without --compact")
     if lcs not in SLOTS:
         raise _core.ConfigError(f"lcs '{lcs}': expected one of {', '.join(SLOTS)}")
-    kind = exp._exp.learner_kind(lcs)
-    if kind not in ("strength", "xcs"):
+    if exp._exp.rule_rows(lcs) is None:
+        kind = exp._exp.learner_kind(lcs)
         raise NotAClassifierSystem(
             f"slot {lcs} is not a classifier system: its learner is the {kind} "
             f"(learners.{lcs}.kind = \"{kind}\"), which has no rules to compact")

@@ -130,3 +130,21 @@ def test_long_conditions_accept_every_message_form(length: int, seed: int) -> No
     x = dlcs.ClassifierSystem(cfg, seed=seed % 1000)
     assert cs.step(bits) == x.step(text)
     assert 0 <= cs.step(text) < 8
+
+
+def test_zcs_offers_the_strength_based_methods() -> None:
+    # The ZCS stub runs the strength-based system (DECISIONS R8): run_ga, total_strength, last
+    # and rules behave as strength's, step for step.
+    m, a = dlcs.multiplexer(2, 2000, seed=9)
+    cfg = dlcs.config.to_dict(MUX6)
+    zcs = dlcs.ClassifierSystem(dlcs.LcsConfig.from_dict({**cfg, "algorithm": {"kind": "zcs"}}), seed=21)
+    strength = dlcs.ClassifierSystem(dlcs.LcsConfig.from_dict({**cfg, "algorithm": {"kind": "strength"}}), seed=21)
+    assert zcs.algorithm == "zcs"
+    assert (zcs.run_single_step(m, a) == strength.run_single_step(m, a)).all()
+    zcs.run_ga()
+    strength.run_ga()
+    assert zcs.total_strength == strength.total_strength > 0
+    zcs.step(int(m[0]))
+    strength.step(int(m[0]))
+    assert zcs.last() == strength.last() and "winner" in zcs.last()
+    assert zcs.rules().equals(strength.rules()) and "strength" in zcs.rules().columns

@@ -216,3 +216,38 @@ def test_cli_rules_compact(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     capsys.readouterr()
     assert main(["rules", str(strength), "--lcs", "l3", "--compact"]) == 2
     assert "lcs.l3.algorithm' = strength: slot l3 is a strength-based" in capsys.readouterr().out
+
+
+def _thesis_run(l1: dict[str, object]) -> dlcs.Experiment:
+    cfg = dlcs.ExperimentConfig.from_dict({"preset": "thesis", "schedule": {"phase_length": 400},
+                                           "lcs": {"l1": {"algorithm": l1}}})
+    exp = dlcs.Experiment(cfg, seed=5)
+    exp.run(progress=False)
+    return exp
+
+
+def test_a_zcs_slot_lists_its_rules_as_the_strength_based_system() -> None:
+    # The ZCS stub delegates to the strength-based system (DECISIONS R8): its listing is a
+    # strength-based one, row for row the same as the same run with `strength` in that slot.
+    zcs, strength = _thesis_run({"kind": "zcs"}), _thesis_run({"kind": "strength"})
+    assert zcs._exp.learner_kind("l1") == "zcs"
+    found, same = zcs.inspect_rules("l1"), strength.inspect_rules("l1")
+    assert found.algorithm == "strength" and found.rules.height > 0
+    assert found.rules.equals(same.rules)
+    assert found.by_message.equals(same.by_message) and found.by_message.height > 0
+    assert found.pairs.equals(same.pairs)
+    assert "l1: strength-based" in found.format() and found.format() == same.format()
+    with pytest.raises(NotCompactable, match="lcs.l1.algorithm.*zcs: slot l1 is a strength-based"):
+        zcs.inspect_rules("l1", compact=True)
+
+
+def test_cli_rules_lists_a_zcs_slot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "zcs.toml").write_text('preset = "thesis"\n[lcs.l1.algorithm]\nkind = "zcs"\n')
+    out = tmp_path / "run"
+    assert main(["run", "--config", str(tmp_path / "zcs.toml"), "--runs", "1", "--phase-length", "300",
+                 "--jobs", "1", "--quiet", "--no-baseline", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["rules", str(out), "--lcs", "l1"]) == 0
+    assert "l1: strength-based" in capsys.readouterr().out
+    table = pl.read_parquet(out / "rules" / "rules-l1.parquet")
+    assert {"strength", "bid", "effective_bid", "share"} <= set(table.columns) and table.height > 0

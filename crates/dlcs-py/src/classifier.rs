@@ -148,14 +148,14 @@ impl PyClassifierSystem {
 
     /// Force one GA call now (strength-based cycle only; XCS runs its GA in the action sets).
     fn run_ga(&mut self) -> PyResult<()> {
-        match &mut self.inner {
-            Lcs::Strength(s) => {
+        let kind = self.inner.kind();
+        match self.inner.as_strength_mut() {
+            Some(s) => {
                 s.run_ga();
                 Ok(())
             }
-            other => Err(config_error(format!(
-                "run_ga: expected the strength-based cycle, not {} (XCS runs its GA in [A] when θ_GA says)",
-                other.kind()
+            None => Err(config_error(format!(
+                "run_ga: expected a strength-based cycle, not {kind} (XCS runs its GA in [A] when θ_GA says)"
             ))),
         }
     }
@@ -196,11 +196,11 @@ impl PyClassifierSystem {
     /// Σ strength (strength-based cycle only).
     #[getter]
     fn total_strength(&self) -> PyResult<f64> {
-        match &self.inner {
-            Lcs::Strength(s) => Ok(s.total_strength()),
-            other => Err(config_error(format!(
-                "total_strength: expected the strength-based cycle, not {} (XCS classifiers have predictions, see rules())",
-                other.kind()
+        match self.inner.as_strength() {
+            Some(s) => Ok(s.total_strength()),
+            None => Err(config_error(format!(
+                "total_strength: expected a strength-based cycle, not {} (XCS classifiers have predictions, see rules())",
+                self.inner.kind()
             ))),
         }
     }
@@ -214,8 +214,8 @@ impl PyClassifierSystem {
     /// {action: PA(action)} over the actions [M] holds.
     fn last<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        match &self.inner {
-            Lcs::Strength(s) => {
+        match (self.inner.as_strength(), self.inner.as_xcs()) {
+            (Some(s), _) => {
                 let r = s.last();
                 d.set_item("winner", r.winner)?;
                 d.set_item("bid", r.bid)?;
@@ -225,7 +225,7 @@ impl PyClassifierSystem {
                 d.set_item("covered", r.covered)?;
                 d.set_item("fallback", r.fallback)?;
             }
-            Lcs::Xcs(x) => {
+            (None, Some(x)) => {
                 d.set_item("match_set_size", x.match_set().len())?;
                 d.set_item("action_set_size", x.action_set().len())?;
                 let pa = PyDict::new(py);
@@ -270,16 +270,16 @@ impl PyClassifierSystem {
     /// classifier). XCS: condition, action, prediction, error, fitness, accuracy, numerosity,
     /// experience, action_set_size, time_stamp, specificity (one row per macro-classifier).
     fn rules<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        match &self.inner {
-            Lcs::Strength(s) => crate::results::rules_dict(py, s.store()),
-            other => match other.rules() {
+        match self.inner.as_strength() {
+            Some(s) => crate::results::rules_dict(py, s.store()),
+            None => match self.inner.rules() {
                 Rules::Xcs(rows) => crate::results::xcs_rules_dict(py, &rows),
-                // A learner with strength rows but no store of its own: no rows yet.
+                // A learner with no rows of a kind listed here: none.
                 _ => crate::results::rules_dict(
                     py,
                     &lcs_core::ClassifierStore::new(
-                        other.config().condition_len,
-                        other.config().action_len,
+                        self.inner.config().condition_len,
+                        self.inner.config().action_len,
                         0,
                     ),
                 ),

@@ -319,14 +319,14 @@ impl PyExperiment {
     fn rules<'py>(&self, py: Python<'py>, lcs: &str) -> PyResult<Bound<'py, PyDict>> {
         let guard = self.lock()?;
         if let Run::Trials(t) = &*guard {
-            return match (lcs, t.learner()) {
-                ("learner", TrialLearner::Lcs(lcs_core::Lcs::Strength(cs))) => {
-                    crate::results::rules_dict(py, cs.store())
-                }
-                ("learner", TrialLearner::Lcs(lcs_core::Lcs::Xcs(x))) => {
-                    crate::results::xcs_rules_dict(py, &x.rules())
-                }
-                ("learner", _) => crate::results::rules_dict(
+            let learner = match t.learner() {
+                TrialLearner::Lcs(l) => Some(l),
+                _ => None,
+            };
+            return match (lcs, learner.and_then(|l| l.as_strength()), learner.and_then(|l| l.as_xcs())) {
+                ("learner", Some(cs), _) => crate::results::rules_dict(py, cs.store()),
+                ("learner", None, Some(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
+                ("learner", ..) => crate::results::rules_dict(
                     py,
                     &lcs_core::ClassifierStore::new(
                         t.config().environment.lcs.condition_len,
@@ -343,10 +343,11 @@ impl PyExperiment {
             config_error(format!("lcs '{lcs}': expected one of l1, l2, l3, c1, c2"))
         })?;
         let exp = robot(&guard, "rules")?;
-        match exp.controller().lcs(id) {
-            Some(lcs_core::Lcs::Strength(cs)) => crate::results::rules_dict(py, cs.store()),
-            Some(lcs_core::Lcs::Xcs(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
-            Some(_) | None => {
+        let l = exp.controller().lcs(id);
+        match (l.and_then(|l| l.as_strength()), l.and_then(|l| l.as_xcs())) {
+            (Some(cs), _) => crate::results::rules_dict(py, cs.store()),
+            (None, Some(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
+            _ => {
                 let task = exp.controller().task();
                 let (len, alen) = dlcs::config::LcsConfigs::shape(task, id);
                 crate::results::rules_dict(py, &lcs_core::ClassifierStore::new(len, alen, 0))
@@ -354,7 +355,33 @@ impl PyExperiment {
         }
     }
 
-    /// What acts in a slot: `"strength"` or `"xcs"` (its classifier system), `"table"`,
+    /// The shape of a slot's rules: `"strength"` (a strength-based system: `strength` and the
+    /// ZCS stub, `Lcs::as_strength`), `"xcs"`, or None when its learner lists no rules (the
+    /// table, oracle, random).
+    fn rule_rows(&self, lcs: &str) -> PyResult<Option<&'static str>> {
+        let guard = self.lock()?;
+        let l = if let Run::Trials(t) = &*guard {
+            if lcs != "learner" {
+                return Err(config_error(format!(
+                    "lcs '{lcs}': a run on a benchmark environment has one learner, 'learner'"
+                )));
+            }
+            match t.learner() {
+                TrialLearner::Lcs(l) => Some(l),
+                _ => None,
+            }
+        } else {
+            let id = slot_id(lcs)?;
+            robot(&guard, "rule_rows")?.controller().lcs(id)
+        };
+        Ok(match l {
+            Some(l) if l.as_strength().is_some() => Some("strength"),
+            Some(l) if l.as_xcs().is_some() => Some("xcs"),
+            _ => None,
+        })
+    }
+
+    /// What acts in a slot: `"strength"`, `"xcs"`, `"zcs"` (its classifier system), `"table"`,
     /// `"oracle"` or `"random"`.
     fn learner_kind(&self, lcs: &str) -> PyResult<&'static str> {
         let guard = self.lock()?;

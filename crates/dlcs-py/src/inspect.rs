@@ -190,10 +190,10 @@ pub fn probe_dict<'py>(
     draws: u32,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rows = match lcs {
-        Some(lcs_core::Lcs::Strength(cs)) => probe_strength(cs, messages, draws, seed),
-        Some(lcs_core::Lcs::Xcs(x)) => probe_xcs(x, messages),
-        Some(_) | None => ProbeRows::default(),
+    let rows = match (lcs.and_then(|l| l.as_strength()), lcs.and_then(|l| l.as_xcs())) {
+        (Some(cs), _) => probe_strength(cs, messages, draws, seed),
+        (None, Some(x)) => probe_xcs(x, messages),
+        _ => ProbeRows::default(),
     };
     let d = PyDict::new(py);
     d.set_item("message", rows.message.into_pyarray(py))?;

@@ -204,10 +204,23 @@ macro_rules! lcs {
 learners!(lcs);
 
 impl Lcs {
-    /// The strength-based system, if that is what runs.
+    /// The strength-based system, if that is what runs: `strength` itself, or the one a
+    /// learner delegates to (the ZCS stub, docs/DECISIONS.md R8). The one place that says which
+    /// learners are strength-based, so the rule views and the bindings' strength-only methods
+    /// (`run_ga`, `total_strength`, `last`) ask it instead of matching on `Strength`.
     pub fn as_strength(&self) -> Option<&ClassifierSystem> {
         match self {
             Lcs::Strength(s) => Some(s),
+            Lcs::Zcs(z) => Some(z.inner()),
+            _ => None,
+        }
+    }
+
+    /// See [`Lcs::as_strength`].
+    pub fn as_strength_mut(&mut self) -> Option<&mut ClassifierSystem> {
+        match self {
+            Lcs::Strength(s) => Some(s),
+            Lcs::Zcs(z) => Some(z.inner_mut()),
             _ => None,
         }
     }

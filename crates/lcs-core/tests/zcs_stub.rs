@@ -101,3 +101,32 @@ fn a_cut_zcs_state_is_refused() {
     bytes.truncate(bytes.len() / 2);
     assert!(Lcs::from_bytes(&bytes).is_err());
 }
+
+#[test]
+fn zcs_is_reached_as_a_strength_based_system() {
+    // `Lcs::as_strength` is what the rule views and the bindings' strength-only methods ask
+    // (docs/DECISIONS.md R11): ZCS answers with the system it delegates to, XCS with none.
+    let config = LcsConfig {
+        condition_len: 6,
+        action_len: 1,
+        population: 100,
+        ..LcsConfig::default()
+    };
+    let (messages, targets) = tasks::multiplexer::multiplexer(2, 1_000, 5);
+    let mut strength = Lcs::new(config.clone(), 3).unwrap();
+    let mut zcs = Lcs::new(as_zcs(config.clone()), 3).unwrap();
+    strength.run_single_step(&messages, &targets, 1.0, 0.0);
+    zcs.run_single_step(&messages, &targets, 1.0, 0.0);
+    strength.as_strength_mut().unwrap().run_ga();
+    zcs.as_strength_mut().unwrap().run_ga();
+    let (s, z) = (strength.as_strength().unwrap(), zcs.as_strength().unwrap());
+    assert_eq!(z.total_strength(), s.total_strength());
+    assert_eq!(z.last(), s.last());
+    assert_eq!(z.store().strengths(), s.store().strengths());
+    assert_eq!(z.counters().ga_calls, s.counters().ga_calls);
+    let xcs = LcsConfig {
+        algorithm: Algorithm::Xcs(lcs_core::XcsConfig::default()),
+        ..config
+    };
+    assert!(Lcs::new(xcs, 3).unwrap().as_strength().is_none());
+}

@@ -30,6 +30,11 @@ impl Zcs {
         &self.inner
     }
 
+    /// See [`Zcs::inner`] (a forced GA call from Python, `run_ga`).
+    pub fn inner_mut(&mut self) -> &mut ClassifierSystem {
+        &mut self.inner
+    }
+
     /// `config` with the algorithm the inner system is built with; refuses any other
     /// algorithm than ZCS.
     fn strength_config(config: &LcsConfig) -> Result<LcsConfig, Error> {
