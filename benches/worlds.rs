@@ -8,34 +8,17 @@
 //!
 //! `cargo bench --bench worlds -- --quick` (`-- episode/` for one side)
 
-use std::hint::black_box;
-use std::time::{Duration, Instant};
+mod common;
+
+use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dlcs::{Experiment, ExperimentConfig, Phase};
+use dlcs::{ExperimentConfig, Phase};
 
 const BATCH: u64 = 1_000;
 /// The default episode length (`schedule::DEFAULT_EPISODE_LENGTH`): two swaps per batch.
 const EPISODE: u64 = dlcs::schedule::DEFAULT_EPISODE_LENGTH;
 const PHASE: u64 = 10_000;
-
-/// The experiment `BATCH` iterations into each training phase of the staged schedule.
-fn phase_starts(worlds: &str) -> Vec<(Phase, Experiment)> {
-    let mut config =
-        ExperimentConfig::from_json_str(&format!(r#"{{"schedule": {{"worlds": {worlds}}}}}"#))
-            .unwrap();
-    config.schedule.phase_length = Some(PHASE);
-    let mut exp = Experiment::new(config, 1000).unwrap();
-    let mut starts = Vec::new();
-    while let Some(phase) = exp.phase()
-        && phase != Phase::C
-    {
-        exp.run(BATCH);
-        starts.push((phase, exp.clone()));
-        exp.run(PHASE - BATCH);
-    }
-    starts
-}
 
 fn worlds(c: &mut Criterion) {
     assert_eq!(
@@ -52,21 +35,13 @@ fn worlds(c: &mut Criterion) {
         ("episode", r#"{"kind": "generated", "per": "episode"}"#),
     ];
     for (side, worlds) in sides {
-        for (phase, start) in phase_starts(worlds) {
-            let mut exp = start.clone();
+        let config =
+            ExperimentConfig::from_json_str(&format!(r#"{{"schedule": {{"worlds": {worlds}}}}}"#))
+                .unwrap();
+        // `BATCH` iterations into each training phase (the first episode's world drawn).
+        for (phase, start) in common::phase_starts(config, PHASE, BATCH, Some(Phase::C)) {
             group.bench_function(format!("{side}/{}", phase.name()), |b| {
-                b.iter_custom(|iters| {
-                    let mut spent = Duration::ZERO;
-                    for _ in 0..iters {
-                        if exp.phase() != Some(phase) || exp.phase_t() + BATCH >= PHASE {
-                            exp = start.clone();
-                        }
-                        let t = Instant::now();
-                        black_box(exp.run(BATCH));
-                        spent += t.elapsed();
-                    }
-                    spent
-                })
+                common::time_batches(b, &start, phase, BATCH, PHASE)
             });
         }
     }

@@ -294,6 +294,16 @@ impl Preset {
     }
 }
 
+/// Where a config text comes from, which decides what [`ExperimentConfig::from_value`] checks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    /// A user's text (a file, Python, `dlcs-rs`): a strength-only field set over an XCS slot is
+    /// refused (docs/DECISIONS.md R3).
+    User,
+    /// A built-in preset's data file: the base that check compares with, so not checked (RP1).
+    Preset,
+}
+
 /// One experiment run's configuration.
 // A field a text leaves out is its preset's (`from_value` merges every text over one); serde's
 // own default, for a field missing from a stored complete config, is the root's, `thesis`: the
@@ -364,7 +374,7 @@ impl ExperimentConfig {
     /// as a user's text is but for the strength-only check (docs/DECISIONS.md R3), which a
     /// preset, being the base that check compares with, does not need.
     fn from_preset_text(text: &str) -> Result<Self, Error> {
-        Self::from_value(toml_value(text)?, "TOML", false)
+        Self::from_value(toml_value(text)?, "TOML", Source::Preset)
     }
 
     /// Parse JSON given over the defaults (see the module docs), then validate.
@@ -373,12 +383,12 @@ impl ExperimentConfig {
             format: "JSON",
             message: e.to_string(),
         })?;
-        Self::from_value(value, "JSON", true)
+        Self::from_value(value, "JSON", Source::User)
     }
 
     /// Parse TOML given over the defaults, then validate.
     pub fn from_toml_str(text: &str) -> Result<Self, Error> {
-        Self::from_value(toml_value(text)?, "TOML", true)
+        Self::from_value(toml_value(text)?, "TOML", Source::User)
     }
 
     /// Read a `.json` or `.toml` file (by extension; anything else is read as TOML).
@@ -401,12 +411,11 @@ impl ExperimentConfig {
         }
     }
 
-    /// `value` merged over the preset it names; `strength_only_check`: refuse a strength-only
-    /// field set over an XCS slot (docs/DECISIONS.md R3).
+    /// `value` merged over the preset it names, read as `source` says.
     fn from_value(
         mut value: Value,
         format: &'static str,
-        strength_only_check: bool,
+        source: Source,
     ) -> Result<Self, Error> {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
@@ -436,7 +445,7 @@ impl ExperimentConfig {
             })?;
         // A strength-only field the text sets over an XCS slot is read by nothing: refused by
         // name (docs/DECISIONS.md R3). The base is what the text was merged over.
-        if strength_only_check {
+        if source == Source::User {
             let null = Value::Null;
             for id in LcsId::ALL {
                 let pointer = format!("/lcs/{}", id.name());
