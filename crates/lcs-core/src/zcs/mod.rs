@@ -30,6 +30,11 @@ impl Zcs {
         &self.inner
     }
 
+    /// See [`Zcs::inner`] (a forced GA call from Python, `run_ga`).
+    pub fn inner_mut(&mut self) -> &mut ClassifierSystem {
+        &mut self.inner
+    }
+
     /// `config` with the algorithm the inner system is built with; refuses any other
     /// algorithm than ZCS.
     fn strength_config(config: &LcsConfig) -> Result<LcsConfig, Error> {
@@ -68,16 +73,6 @@ impl ClassifierLearner for Zcs {
     }
     fn acted_rule(&self) -> Option<ActedRule> {
         ClassifierLearner::acted_rule(&self.inner)
-    }
-    fn run_single_step(
-        &mut self,
-        messages: &[u64],
-        rewarded_action: &[u64],
-        reward: f64,
-        punishment: f64,
-    ) -> Vec<bool> {
-        self.inner
-            .run_single_step(messages, rewarded_action, reward, punishment)
     }
     /// The config (JSON, a postcard string), then the inner system's own bytes.
     fn to_bytes(&self) -> Vec<u8> {
