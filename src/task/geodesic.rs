@@ -340,6 +340,18 @@ mod tests {
         assert_eq!(s, local);
     }
 
+    /// The U-trap, carrying, the robot under the U's closed back and the goal due north beyond
+    /// it: the world, its fields and the thesis's sensing (blocked towards north).
+    fn under_the_back_of_the_u() -> (World, Paths, Sensing) {
+        let mut w = world("u_trap");
+        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0)).unwrap();
+        w.set_carrying(true);
+        let paths = Paths::new(&w);
+        let local = w.sense();
+        assert!(local.blocked, "north is the back of the U");
+        (w, paths, local)
+    }
+
     #[test]
     fn in_the_open_the_path_profile_senses_as_the_thesis() {
         let mut w = World::new(WorldConfig::default(), 1).unwrap();
@@ -352,13 +364,7 @@ mod tests {
 
     #[test]
     fn in_the_u_trap_the_path_profile_points_out_of_the_mouth() {
-        let mut w = world("u_trap");
-        // Carrying, robot under the U's closed back; the goal is due north beyond it.
-        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0)).unwrap();
-        w.set_carrying(true);
-        let mut paths = Paths::new(&w);
-        let local = w.sense();
-        assert!(local.blocked, "north is the back of the U");
+        let (w, mut paths, local) = under_the_back_of_the_u();
         let waypoint = paths.waypoint(&w);
         assert_ne!(waypoint, w.target());
         assert!(w.segment_clear(w.state().robot, waypoint), "the waypoint is in sight");
@@ -380,13 +386,7 @@ mod tests {
 
     #[test]
     fn in_the_u_trap_the_avoid_moves_shorten_the_path() {
-        let mut w = world("u_trap");
-        // Carrying, robot under the U's closed back; the goal is due north beyond it.
-        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0)).unwrap();
-        w.set_carrying(true);
-        let mut paths = Paths::new(&w);
-        let local = w.sense();
-        assert!(local.blocked, "north is the back of the U");
+        let (w, mut paths, local) = under_the_back_of_the_u();
         let mut s = local;
         paths.refine(&w, &mut s);
         // The path leaves by the U's mouth: every correct avoid move shortens it.
