@@ -34,6 +34,12 @@ fn generation(c: &mut Criterion) {
     c.bench_function("distance_field_default_layout", |b| {
         b.iter(|| field.compute(&grid, black_box(Vector::new(20.0, 20.0))))
     });
+    // The geodesic judge's object field: searched from the object until the cells around the
+    // robot, 12 away across the arena's middle, are final (src/task/geodesic.rs `field_for`).
+    c.bench_function("distance_field_object_window", |b| {
+        let robot = Vector::new(14.0, 26.0);
+        b.iter(|| field.compute_around(&grid, black_box(Vector::new(26.0, 26.0)), Some((robot, 5))))
+    });
 }
 
 criterion_group!(benches, generation);

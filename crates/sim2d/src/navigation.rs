@@ -15,9 +15,6 @@
 //! metric overestimates a straight distance by at most 8.2%; off the cell centres the distance
 //! is the least `D(c) + octile(p - c)` over the free cells c around p.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use crate::geometry::{DIRECTIONS, Real, Vector};
 use crate::layout::{Layout, Obstacle};
 
@@ -412,13 +409,38 @@ fn octile(d: Vector) -> Real {
     a.max(b) + (SQRT_2 - 1.0) * a.min(b)
 }
 
+/// Width of [`DistanceField`]'s buckets: a sixteenth of the shortest edge (CELL), so that a
+/// bucket holds a few cells of the frontier and sorts in a few comparisons; a power of two,
+/// so that a bucket index is exact.
+const BUCKET: Real = CELL / 16.0;
+
+/// Buckets of the ring: more than the live spread, the seeds' (a straight distance within 2.5
+/// cells' diagonal, 1.77: buckets 0..=56) or an edge's (at most CELL·√2 ahead: 23 buckets).
+const RING: usize = 64;
+
+/// The bucket of a distance: ⌊d / BUCKET⌋ (exact, BUCKET being a power of two). An edge of
+/// length ≥ CELL from a distance in bucket b lands in bucket ≥ b + 16: fl(d + s) ≥ b·BUCKET +
+/// CELL, which is exact.
+#[inline]
+fn bucket_of(d: Real) -> usize {
+    (d * (1.0 / BUCKET)) as usize
+}
+
 /// Geodesic distances from every free cell of a grid to one target point.
 #[derive(Clone, Debug, Default)]
 pub struct DistanceField {
     target: Vector,
     /// `dist[j * nx + i]`, infinite where the target cannot be reached (or the cell is blocked).
     dist: Vec<Real>,
-    heap: BinaryHeap<Reverse<(u64, usize)>>,
+    /// Dijkstra's queue as a ring of buckets (Dial's) of width [`BUCKET`]: every edge is at least
+    /// CELL long, so a cell settled from bucket b pushes into a later bucket, never into b.
+    /// Each bucket, complete once it is reached, is sorted by (distance bits, cell), the
+    /// order a binary heap of those keys pops in (non-negative f64s order as their bits, and no
+    /// key repeats): the same cells settle in the same order, an early stop included
+    /// (docs/DECISIONS.md SP8).
+    buckets: Vec<Vec<(u64, u32)>>,
+    /// `compute_around`'s window, marked for the search and cleared after it.
+    in_window: Vec<bool>,
 }
 
 impl DistanceField {
@@ -445,8 +467,10 @@ impl DistanceField {
     /// order), unfinished farther away. The search stops early for a target near the robot.
     pub fn compute_around(&mut self, grid: &Grid, target: Vector, near: Option<(Vector, usize)>) {
         self.target = target;
+        self.in_window.resize(grid.free.len(), false);
         // Free cells of the window not yet settled; the search ends when none is left.
-        let mut window = near.map(|(p, reach)| {
+        let mut left = 0usize;
+        let window = near.map(|(p, reach)| {
             let pi = (p.x / CELL).floor().max(0.0) as usize;
             let pj = (p.y / CELL).floor().max(0.0) as usize;
             let (i0, i1) = (
@@ -457,15 +481,30 @@ impl DistanceField {
                 pj.saturating_sub(reach),
                 (pj + reach).min(grid.ny.saturating_sub(1)),
             );
-            let left = (j0..=j1)
-                .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
-                .filter(|&(i, j)| grid.is_free(i, j))
-                .count();
-            (i0, i1, j0, j1, left)
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    if grid.is_free(i, j) {
+                        self.in_window[j * grid.nx + i] = true;
+                        left += 1;
+                    }
+                }
+            }
+            (i0, i1, j0, j1)
         });
+        // Blocked cells at -∞ for the search, so that no relaxation improves them (no test of
+        // `free` per edge); +∞ again after it.
         self.dist.clear();
-        self.dist.resize(grid.free.len(), Real::INFINITY);
-        self.heap.clear();
+        self.dist.extend(grid.free.iter().map(|&f| {
+            if f {
+                Real::INFINITY
+            } else {
+                Real::NEG_INFINITY
+            }
+        }));
+        self.buckets.resize_with(RING, Vec::new);
+        self.buckets.iter_mut().for_each(Vec::clear);
+        let mut pending = 0usize;
+        let mut first = usize::MAX;
         let ti = (target.x / CELL).floor() as i64;
         let tj = (target.y / CELL).floor() as i64;
         for j in (tj - 2).max(0)..=(tj + 2).min(grid.ny as i64 - 1) {
@@ -475,33 +514,58 @@ impl DistanceField {
                     let k = j * grid.nx + i;
                     let d = (grid.centre(i, j) - target).length();
                     self.dist[k] = d;
-                    self.heap.push(Reverse((d.to_bits(), k)));
+                    let b = bucket_of(d);
+                    first = first.min(b);
+                    self.buckets[b % RING].push((d.to_bits(), k as u32));
+                    pending += 1;
                 }
             }
         }
-        // Non-negative f64 order as their bits do.
-        while let Some(Reverse((bits, k))) = self.heap.pop() {
-            let d = Real::from_bits(bits);
-            if d > self.dist[k] {
-                continue;
-            }
-            if let Some((i0, i1, j0, j1, left)) = &mut window {
-                let (i, j) = (k % grid.nx, k / grid.nx);
-                if (*i0..=*i1).contains(&i) && (*j0..=*j1).contains(&j) {
-                    *left -= 1;
-                    if *left == 0 {
-                        break;
+        debug_assert!(self.buckets.iter().map(Vec::len).sum::<usize>() == pending);
+        let offsets = grid.offsets().map(|(off, len)| (off, len * CELL));
+        let (dist, in_window) = (&mut self.dist[..], &self.in_window[..]);
+        let mut b = first;
+        'search: while pending > 0 {
+            let mut bucket = std::mem::take(&mut self.buckets[b % RING]);
+            pending -= bucket.len();
+            bucket.sort_unstable();
+            for &(bits, k) in &bucket {
+                let (d, k) = (Real::from_bits(bits), k as usize);
+                if d > dist[k] {
+                    continue;
+                }
+                if window.is_some() && in_window[k] {
+                    left -= 1;
+                    if left == 0 {
+                        self.buckets[b % RING] = bucket;
+                        break 'search;
+                    }
+                }
+                for (off, step) in offsets {
+                    // A free cell is never on the border: its neighbours are in the grid.
+                    let n = k.wrapping_add_signed(off);
+                    let nd = d + step;
+                    if nd < dist[n] {
+                        dist[n] = nd;
+                        let nb = bucket_of(nd);
+                        debug_assert!(nb > b && nb < b + RING);
+                        self.buckets[nb % RING].push((nd.to_bits(), n as u32));
+                        pending += 1;
                     }
                 }
             }
-            for (off, len) in grid.offsets() {
-                // A free cell is never on the border: its neighbours are in the grid.
-                let n = k.wrapping_add_signed(off);
-                let nd = d + len * CELL;
-                if grid.free[n] && nd < self.dist[n] {
-                    self.dist[n] = nd;
-                    self.heap.push(Reverse((nd.to_bits(), n)));
-                }
+            bucket.clear();
+            self.buckets[b % RING] = bucket;
+            b += 1;
+        }
+        for d in &mut self.dist {
+            if *d == Real::NEG_INFINITY {
+                *d = Real::INFINITY;
+            }
+        }
+        if let Some((i0, i1, j0, j1)) = window {
+            for j in j0..=j1 {
+                self.in_window[j * grid.nx + i0..=j * grid.nx + i1].fill(false);
             }
         }
     }
@@ -676,6 +740,97 @@ mod tests {
         let f = DistanceField::new(&open, target);
         let d = f.distance(&open, p);
         assert!((6.0..6.3).contains(&d), "{d}");
+    }
+
+    /// The field as a binary heap computed it before the bucket queue (SP8), tentative values of
+    /// the cells left unsettled by an early stop included.
+    fn binary_heap_field(grid: &Grid, target: Vector, near: Option<(Vector, usize)>) -> Vec<Real> {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let mut window = near.map(|(p, reach)| {
+            let pi = (p.x / CELL).floor().max(0.0) as usize;
+            let pj = (p.y / CELL).floor().max(0.0) as usize;
+            let (i0, i1) = (pi.saturating_sub(reach), (pi + reach).min(grid.nx - 1));
+            let (j0, j1) = (pj.saturating_sub(reach), (pj + reach).min(grid.ny - 1));
+            let left = (j0..=j1)
+                .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+                .filter(|&(i, j)| grid.is_free(i, j))
+                .count();
+            (i0, i1, j0, j1, left)
+        });
+        let mut dist = vec![Real::INFINITY; grid.free.len()];
+        let mut heap = BinaryHeap::new();
+        let ti = (target.x / CELL).floor() as i64;
+        let tj = (target.y / CELL).floor() as i64;
+        for j in (tj - 2).max(0)..=(tj + 2).min(grid.ny as i64 - 1) {
+            for i in (ti - 2).max(0)..=(ti + 2).min(grid.nx as i64 - 1) {
+                let (i, j) = (i as usize, j as usize);
+                if grid.is_free(i, j) {
+                    let k = j * grid.nx + i;
+                    dist[k] = (grid.centre(i, j) - target).length();
+                    heap.push(Reverse((dist[k].to_bits(), k)));
+                }
+            }
+        }
+        while let Some(Reverse((bits, k))) = heap.pop() {
+            let d = Real::from_bits(bits);
+            if d > dist[k] {
+                continue;
+            }
+            if let Some((i0, i1, j0, j1, left)) = &mut window
+                && (*i0..=*i1).contains(&(k % grid.nx))
+                && (*j0..=*j1).contains(&(k / grid.nx))
+            {
+                *left -= 1;
+                if *left == 0 {
+                    break;
+                }
+            }
+            for (off, len) in grid.offsets() {
+                let n = k.wrapping_add_signed(off);
+                let nd = d + len * CELL;
+                if grid.free[n] && nd < dist[n] {
+                    dist[n] = nd;
+                    heap.push(Reverse((nd.to_bits(), n)));
+                }
+            }
+        }
+        dist
+    }
+
+    /// The bucket queue settles the same cells in the same order as the binary heap did: every
+    /// cell's value, settled or not, is bit for bit the same, with and without an early stop,
+    /// over generated layouts, the U-trap and the open arena, one field reused throughout.
+    #[test]
+    fn the_bucket_queue_field_is_the_binary_heap_field_bit_for_bit() {
+        let generator = crate::generate::GeneratorConfig::default();
+        let mut layouts = vec![
+            u_trap(),
+            Layout::default(),
+            crate::test_support::mixed_layout(),
+        ];
+        layouts.extend((0..6).map(|seed| crate::generate::generate(&generator, seed).unwrap()));
+        let mut u = crate::test_support::uniform(11);
+        let mut field = DistanceField::default();
+        for layout in &layouts {
+            let grid = Grid::for_robot(layout, true, 0.35);
+            let [w, h] = layout.arena;
+            for q in 0..40 {
+                let target = Vector::new(w * u(), h * u());
+                let robot = Vector::new(w * u(), h * u());
+                let near = (q % 4 != 0).then_some((robot, 1 + q % 7));
+                field.compute_around(&grid, target, near);
+                let reference = binary_heap_field(&grid, target, near);
+                assert!(
+                    field
+                        .dist
+                        .iter()
+                        .zip(&reference)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "target {target:?}, near {near:?}"
+                );
+            }
+        }
     }
 
     /// The cell-by-cell flood fill that `reachable_from`'s runs replace (W8).
