@@ -286,9 +286,8 @@ impl Preset {
         CONFIGS[self as usize]
             .get_or_init(|| match self {
                 Preset::Thesis => ExperimentConfig::thesis(),
-                _ => ExperimentConfig::from_preset_text(self.text()).unwrap_or_else(|e| {
-                    panic!("presets/{}.toml (built in): {e}", self.name())
-                }),
+                _ => ExperimentConfig::from_preset_text(self.text())
+                    .unwrap_or_else(|e| panic!("presets/{}.toml (built in): {e}", self.name())),
             })
             .clone()
     }
@@ -412,11 +411,7 @@ impl ExperimentConfig {
     }
 
     /// `value` merged over the preset it names, read as `source` says.
-    fn from_value(
-        mut value: Value,
-        format: &'static str,
-        source: Source,
-    ) -> Result<Self, Error> {
+    fn from_value(mut value: Value, format: &'static str, source: Source) -> Result<Self, Error> {
         let preset = take_preset(&mut value)?;
         let mut merged = serde_json::to_value(preset.config()).expect("the preset serialises");
         let given = value.clone();

@@ -61,9 +61,7 @@ impl TestWorld {
         let layout = Layout::from_toml_file(path).map_err(|e| {
             Error::config(
                 "worlds",
-                format!(
-                    "'{spec}': expected 'own', 'generated:<seed>' or a layout TOML file: {e}"
-                ),
+                format!("'{spec}': expected 'own', 'generated:<seed>' or a layout TOML file: {e}"),
             )
         })?;
         let name = path

@@ -157,8 +157,20 @@ impl EnvironmentConfig {
         let default = EnvironmentConfig::default().lcs;
         let (len, alen) = env.shape();
         for (field, given, want, carried, what) in [
-            ("environment.lcs.condition_len", self.lcs.condition_len, len, default.condition_len, "message"),
-            ("environment.lcs.action_len", self.lcs.action_len, alen, default.action_len, "action"),
+            (
+                "environment.lcs.condition_len",
+                self.lcs.condition_len,
+                len,
+                default.condition_len,
+                "message",
+            ),
+            (
+                "environment.lcs.action_len",
+                self.lcs.action_len,
+                alen,
+                default.action_len,
+                "action",
+            ),
         ] {
             if given != want && given != carried {
                 return Err(Error::config(
@@ -195,7 +207,13 @@ impl EnvironmentConfig {
     pub fn validate(&self) -> Result<(), Error> {
         use crate::limits::{MAX_ITERATIONS, bounded_count};
         // Bounded on every kind (a robot run ignores it, but a huge count is a mistake anyway).
-        bounded_count("environment.trials", self.trials, 1, MAX_ITERATIONS, " explore / exploit trial pairs")?;
+        bounded_count(
+            "environment.trials",
+            self.trials,
+            1,
+            MAX_ITERATIONS,
+            " explore / exploit trial pairs",
+        )?;
         if self.is_robot() {
             return Ok(());
         }

@@ -56,7 +56,7 @@ pub struct Paths {
     grid: Grid,
     goal: DistanceField,
     lair: DistanceField,
-    object: Option<DistanceField>,
+    object: ObjectField,
     /// The descent from the robot, reused by [`Paths::waypoint`].
     chain: Vec<Vector>,
 }
@@ -73,7 +73,7 @@ impl Paths {
             obstacles: cfg.obstacles_enabled,
             goal: DistanceField::new(&grid, world.goal()),
             lair: DistanceField::new(&grid, world.lair_centre()),
-            object: None,
+            object: ObjectField::default(),
             chain: Vec::with_capacity(WAYPOINT_CELLS),
             grid,
         }
@@ -268,13 +268,22 @@ impl Paths {
     }
 }
 
+/// The object's field and what it was last searched for: the target's bits and the robot's
+/// window (cell and reach), all a field depends on. One iteration asks for the same field up
+/// to three times (the path profile's aim and waypoint, the judge's refinement).
+#[derive(Clone, Debug, Default)]
+struct ObjectField {
+    field: DistanceField,
+    searched: Option<(u64, u64, i64, i64, usize)>,
+}
+
 /// The field towards the current target `t`: the goal's while carrying, else the object's,
 /// searched from `t` until the cells around the robot at `r` are final (the object moves
-/// almost every iteration, so it is searched again every time).
+/// almost every iteration, so it is searched again whenever it or the robot's cell moved).
 fn field_for<'a>(
     grid: &Grid,
     goal: &'a DistanceField,
-    object: &'a mut Option<DistanceField>,
+    object: &'a mut ObjectField,
     carrying: bool,
     t: Vector,
     r: Vector,
@@ -286,10 +295,13 @@ fn field_for<'a>(
     // The cells the robot's moves read must be final: a step and the 2-cell reach of
     // `DistanceField::distance`, with a cell to spare.
     let window = (step / sim2d::navigation::CELL).ceil() as usize + 3;
-    object
-        .get_or_insert_with(DistanceField::default)
-        .compute_around(grid, t, Some((r, window)));
-    object.as_ref().expect("just set")
+    let cell = |x: Real| (x / sim2d::navigation::CELL).floor().max(0.0) as i64;
+    let key = (t.x.to_bits(), t.y.to_bits(), cell(r.x), cell(r.y), window);
+    if object.searched != Some(key) {
+        object.field.compute_around(grid, t, Some((r, window)));
+        object.searched = Some(key);
+    }
+    &object.field
 }
 
 #[derive(Clone, Copy)]
@@ -344,7 +356,8 @@ mod tests {
     /// it: the world, its fields and the thesis's sensing (blocked towards north).
     fn under_the_back_of_the_u() -> (World, Paths, Sensing) {
         let mut w = world("u_trap");
-        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0)).unwrap();
+        w.place(Vector::new(20.5, 27.5), Vector::new(5.0, 5.0))
+            .unwrap();
         w.set_carrying(true);
         let paths = Paths::new(&w);
         let local = w.sense();
@@ -367,7 +380,10 @@ mod tests {
         let (w, mut paths, local) = under_the_back_of_the_u();
         let waypoint = paths.waypoint(&w);
         assert_ne!(waypoint, w.target());
-        assert!(w.segment_clear(w.state().robot, waypoint), "the waypoint is in sight");
+        assert!(
+            w.segment_clear(w.state().robot, waypoint),
+            "the waypoint is in sight"
+        );
         let before = paths.distance_to_target(&w);
         // The waypoint lies on the path: nearer the goal along it than the robot is.
         let mut there = w.clone();
@@ -380,7 +396,10 @@ mod tests {
         assert!(s.feasible >> s.target_sector & 1 == 1, "{s:?}");
         let mut s_geodesic = s;
         paths.refine(&w, &mut s_geodesic);
-        assert!(s_geodesic.correct_target >> s.target_sector & 1 == 1, "{s_geodesic:?}");
+        assert!(
+            s_geodesic.correct_target >> s.target_sector & 1 == 1,
+            "{s_geodesic:?}"
+        );
         assert!(s_geodesic.gain_target[s.target_sector as usize] > 0.0);
     }
 

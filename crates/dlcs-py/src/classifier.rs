@@ -419,8 +419,11 @@ impl PyClassifierSystem {
         const CHUNK_STEPS: u64 = 20_000;
         let chunk = (CHUNK_STEPS / (2 * u64::from(step_limit))).max(1);
         let n = explore_trials as usize;
-        let (mut steps, mut correct_steps, mut finished) =
-            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut steps, mut correct_steps, mut finished) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         let mut done = 0;
         let outcome = loop {
             if done >= explore_trials {

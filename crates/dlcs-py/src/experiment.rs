@@ -323,7 +323,11 @@ impl PyExperiment {
                 TrialLearner::Lcs(l) => Some(l),
                 _ => None,
             };
-            return match (lcs, learner.and_then(|l| l.as_strength()), learner.and_then(|l| l.as_xcs())) {
+            return match (
+                lcs,
+                learner.and_then(|l| l.as_strength()),
+                learner.and_then(|l| l.as_xcs()),
+            ) {
                 ("learner", Some(cs), _) => crate::results::rules_dict(py, cs.store()),
                 ("learner", None, Some(x)) => crate::results::xcs_rules_dict(py, &x.rules()),
                 ("learner", ..) => crate::results::rules_dict(

@@ -190,7 +190,10 @@ pub fn probe_dict<'py>(
     draws: u32,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rows = match (lcs.and_then(|l| l.as_strength()), lcs.and_then(|l| l.as_xcs())) {
+    let rows = match (
+        lcs.and_then(|l| l.as_strength()),
+        lcs.and_then(|l| l.as_xcs()),
+    ) {
         (Some(cs), _) => probe_strength(cs, messages, draws, seed),
         (None, Some(x)) => probe_xcs(x, messages),
         _ => ProbeRows::default(),

@@ -578,8 +578,8 @@ impl Round<'_> {
         }
         *rng = noise;
         if ROULETTE {
-            best = roulette(match_set, weights, power, pow, rng)
-                .or_else(|| argmax(ebids, match_set));
+            best =
+                roulette(match_set, weights, power, pow, rng).or_else(|| argmax(ebids, match_set));
         }
         (best, (top_b, top_k, second_b))
     }

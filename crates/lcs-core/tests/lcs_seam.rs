@@ -3,7 +3,9 @@
 
 use lcs_core::tasks::{self, Environment, Maze, MazeName};
 use lcs_core::xcs::Selection;
-use lcs_core::{Algorithm, ClassifierLearner, ClassifierSystem, Lcs, LcsConfig, Learner, Rules, XcsConfig};
+use lcs_core::{
+    Algorithm, ClassifierLearner, ClassifierSystem, Lcs, LcsConfig, Learner, Rules, XcsConfig,
+};
 
 #[test]
 fn algorithm_is_a_kind_tagged_field_defaulting_to_strength() {

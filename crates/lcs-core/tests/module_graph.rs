@@ -116,7 +116,9 @@ fn graph() -> BTreeMap<String, BTreeSet<String>> {
             to.extend(resolve(&[], &segs));
         }
         for segs in paths_after(&text, "super::") {
-            to.extend(resolve(parent, &segs).or_else(|| (!parent.is_empty()).then(|| parent.join("::"))));
+            to.extend(
+                resolve(parent, &segs).or_else(|| (!parent.is_empty()).then(|| parent.join("::"))),
+            );
         }
         to.remove(module);
         to.remove("crate");
@@ -174,7 +176,11 @@ fn lcs_cores_modules_import_each_other_without_a_circle() {
     // still exist, are found (a reader that found no edges would pass any graph).
     assert!(edges["xcs"].contains("config"), "{:?}", edges["xcs"]);
     assert!(edges["system"].contains("learner"), "{:?}", edges["system"]);
-    assert!(edges["config"].contains("xcs::config"), "{:?}", edges["config"]);
+    assert!(
+        edges["config"].contains("xcs::config"),
+        "{:?}",
+        edges["config"]
+    );
     if let Some(circle) = find_circle(&edges) {
         panic!("import circle: {}", circle.join(" -> "));
     }
@@ -183,7 +189,10 @@ fn lcs_cores_modules_import_each_other_without_a_circle() {
 #[test]
 fn the_circle_finder_finds_a_circle() {
     let mut edges = graph();
-    edges.get_mut("learner").unwrap().insert("system".to_string());
+    edges
+        .get_mut("learner")
+        .unwrap()
+        .insert("system".to_string());
     let circle = find_circle(&edges).expect("learner -> system -> learner is a circle");
     assert!(circle.contains(&"learner".to_string()) && circle.contains(&"system".to_string()));
 }

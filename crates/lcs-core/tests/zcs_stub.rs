@@ -57,7 +57,10 @@ fn zcs_on_the_multiplexer_runs_as_the_strength_based_system_and_checkpoints() {
     let a = strength.run_single_step(&messages, &targets, 1.0, 0.0);
     let b = zcs.run_single_step(&messages, &targets, 1.0, 0.0);
     assert_eq!(a, b);
-    assert!(b.iter().filter(|&&c| c).count() > 1_500, "learns above chance");
+    assert!(
+        b.iter().filter(|&&c| c).count() > 1_500,
+        "learns above chance"
+    );
     assert_eq!(strength_rows(&zcs), strength_rows(&strength));
 
     // Its own tag (2), and the state reads back whole: the next steps agree.
@@ -86,7 +89,11 @@ fn zcs_is_written_kind_zcs_takes_the_strength_sections_and_refuses_unknown_keys(
         back = LcsConfig::from_json(&back.to_json()).unwrap();
         back.to_json()
     });
-    assert!(c.to_json().contains(r#""algorithm":{"kind":"zcs"}"#), "{}", c.to_json());
+    assert!(
+        c.to_json().contains(r#""algorithm":{"kind":"zcs"}"#),
+        "{}",
+        c.to_json()
+    );
     let e = LcsConfig::from_json(r#"{"algorithm": {"kind": "zcs", "beta": 0.2}}"#)
         .unwrap_err()
         .to_string();

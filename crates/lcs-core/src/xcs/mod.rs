@@ -43,8 +43,8 @@ pub use population::{NewMacro, Population};
 use crate::condition::{Rule, words_for};
 use crate::config::{Algorithm, LcsConfig};
 use crate::error::Error;
-use crate::rng::{self, Rng};
 use crate::learner::{ActedRule, ClassifierLearner, Counters};
+use crate::rng::{self, Rng};
 
 /// XCS events beyond [`Counters`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
