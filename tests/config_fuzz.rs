@@ -165,12 +165,35 @@ fn sizes_are_refused_by_name_before_allocating() {
 // the environment section, counts. A named error must name the field it is about.
 
 const XCS_FIELDS: &[&str] = &[
-    "beta", "alpha", "epsilon_0", "nu", "gamma", "theta_ga", "chi", "mu", "mu_action",
-    "theta_del", "delta", "theta_sub", "p_i", "epsilon_i", "f_i", "theta_mna", "p_explr",
-    "exploit_tolerance", "frozen_p_explr", "do_ga", "selection",
+    "beta",
+    "alpha",
+    "epsilon_0",
+    "nu",
+    "gamma",
+    "theta_ga",
+    "chi",
+    "mu",
+    "mu_action",
+    "theta_del",
+    "delta",
+    "theta_sub",
+    "p_i",
+    "epsilon_i",
+    "f_i",
+    "theta_mna",
+    "p_explr",
+    "exploit_tolerance",
+    "frozen_p_explr",
+    "do_ga",
+    "selection",
 ];
 const ENV_FIELDS: &[&str] = &[
-    "maze", "address_bits", "trials", "step_limit", "learner", "lcs",
+    "maze",
+    "address_bits",
+    "trials",
+    "step_limit",
+    "learner",
+    "lcs",
 ];
 
 /// A valid trials config runs a few trial pairs (it is small: the counts are bounded).
@@ -234,22 +257,52 @@ proptest! {
 #[test]
 fn counts_are_bounded_before_anything_starts() {
     for (text, field) in [
-        (r#"{"environment": {"kind": "maze", "trials": 1000000000000}}"#, "environment.trials"),
-        (r#"{"environment": {"kind": "maze", "step_limit": 4294967295}}"#, "environment.step_limit"),
-        (r#"{"schedule": {"phase_length": 9223372036854775808}}"#, "schedule.phase_length"),
-        (r#"{"schedule": {"phase_length": 4000000000}}"#, "schedule.phase_length"),
-        (r#"{"schedule": {"kind": "holistic", "holistic_phases": 1000000000000}}"#, "schedule.holistic_phases"),
-        (r#"{"lcs": {"l1": {"algorithm": {"kind": "xcs", "theta_ga": -1}}}}"#, "lcs.l1.algorithm.theta_ga"),
-        (r#"{"lcs": {"l1": {"algorithm": {"kind": "xcs", "p_i": -1}}}}"#, "lcs.l1.algorithm.p_i"),
-        (r#"{"environment": {"kind": "maze", "lcs": {"condition_len": 3}}}"#, "environment.lcs.condition_len"),
-        (r#"{"environment": {"kind": "maze", "lcs": {"action_len": 13}}}"#, "environment.lcs.action_len"),
+        (
+            r#"{"environment": {"kind": "maze", "trials": 1000000000000}}"#,
+            "environment.trials",
+        ),
+        (
+            r#"{"environment": {"kind": "maze", "step_limit": 4294967295}}"#,
+            "environment.step_limit",
+        ),
+        (
+            r#"{"schedule": {"phase_length": 9223372036854775808}}"#,
+            "schedule.phase_length",
+        ),
+        (
+            r#"{"schedule": {"phase_length": 4000000000}}"#,
+            "schedule.phase_length",
+        ),
+        (
+            r#"{"schedule": {"kind": "holistic", "holistic_phases": 1000000000000}}"#,
+            "schedule.holistic_phases",
+        ),
+        (
+            r#"{"lcs": {"l1": {"algorithm": {"kind": "xcs", "theta_ga": -1}}}}"#,
+            "lcs.l1.algorithm.theta_ga",
+        ),
+        (
+            r#"{"lcs": {"l1": {"algorithm": {"kind": "xcs", "p_i": -1}}}}"#,
+            "lcs.l1.algorithm.p_i",
+        ),
+        (
+            r#"{"environment": {"kind": "maze", "lcs": {"condition_len": 3}}}"#,
+            "environment.lcs.condition_len",
+        ),
+        (
+            r#"{"environment": {"kind": "maze", "lcs": {"action_len": 13}}}"#,
+            "environment.lcs.action_len",
+        ),
     ] {
-        let err = ExperimentConfig::from_json_str(text).unwrap_err().to_string();
+        let err = ExperimentConfig::from_json_str(text)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(field), "{text}: {err}");
     }
     // The limit is said, and the total of a staged schedule does not wrap.
-    let err = ExperimentConfig::from_json_str(r#"{"schedule": {"phase_length": 9223372036854775807}}"#)
-        .unwrap_err()
-        .to_string();
+    let err =
+        ExperimentConfig::from_json_str(r#"{"schedule": {"phase_length": 9223372036854775807}}"#)
+            .unwrap_err()
+            .to_string();
     assert!(err.contains("10000000000"), "{err}");
 }

@@ -206,7 +206,10 @@ fn generated_training_worlds_per_episode_change_every_episode_and_redraw_from_th
             e.run(1);
             let layout = e.world().config().layout.clone();
             assert_eq!(Some(layout.clone()), e.episode_layout(phase, episode));
-            assert!(layout != default_layout && !seen.contains(&layout), "{phase} {episode}");
+            assert!(
+                layout != default_layout && !seen.contains(&layout),
+                "{phase} {episode}"
+            );
             seen.push(layout);
             e.run(99);
         }

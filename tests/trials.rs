@@ -151,9 +151,15 @@ fn bad_environment_configs_are_named_errors() {
     assert!(e.contains("environment.kind"), "{e}");
     // The learner's widths are the environment's: a config may leave them out, and a
     // different width is refused by name rather than silently replaced (DECISIONS F4).
-    let e = err(r#"{"environment": {"kind": "maze", "maze": "woods2", "lcs": {"condition_len": 3}}}"#);
-    assert!(e.contains("environment.lcs.condition_len") && e.contains("expected 24"), "{e}");
-    let c = config(r#"{"environment": {"kind": "maze", "maze": "woods2", "lcs": {"p_general": 0.33}}}"#);
+    let e =
+        err(r#"{"environment": {"kind": "maze", "maze": "woods2", "lcs": {"condition_len": 3}}}"#);
+    assert!(
+        e.contains("environment.lcs.condition_len") && e.contains("expected 24"),
+        "{e}"
+    );
+    let c = config(
+        r#"{"environment": {"kind": "maze", "maze": "woods2", "lcs": {"p_general": 0.33}}}"#,
+    );
     assert_eq!(c.environment.lcs.condition_len, 24);
     // A partial `lcs` is merged over the environment's XCS, not over lcs-core's defaults.
     assert!(matches!(

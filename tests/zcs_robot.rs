@@ -19,12 +19,18 @@ fn a_zcs_slot_runs_the_thesis_preset_as_the_strength_based_system() {
     for slots in [&["l1"][..], &["l1", "l2", "l3", "c1", "c2"]] {
         let lcs: Vec<String> = slots
             .iter()
-            .map(|s| format!(r#""{s}": {{"algorithm": {{"kind": "zcs"}}, "tax": {{"bid_tax": 0.01}}}}"#))
+            .map(|s| {
+                format!(r#""{s}": {{"algorithm": {{"kind": "zcs"}}, "tax": {{"bid_tax": 0.01}}}}"#)
+            })
             .collect();
         let zcs = run(&format!(r#", "lcs": {{{}}}"#, lcs.join(", ")));
         for id in LcsId::ALL {
             let kind = zcs.controller().lcs(id).unwrap().kind();
-            let want = if slots.contains(&id.name()) { "zcs" } else { "strength" };
+            let want = if slots.contains(&id.name()) {
+                "zcs"
+            } else {
+                "strength"
+            };
             assert_eq!(kind, want, "{}", id.name());
             assert_eq!(zcs.rules(id), strength.rules(id), "{} rules", id.name());
         }
