@@ -21,14 +21,23 @@ fn main() {
         files.sort();
         // Per slot: (before, after) per run, or the table's entries (after = before).
         let mut rows: Vec<Vec<(usize, usize, f64)>> = vec![Vec::new(); low.len()];
+        // Per slot: runs whose phase C never ran it (nothing to compact over).
+        let mut not_run = vec![0usize; low.len()];
         for f in &files {
             let exp = dlcs::Experiment::load(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
             for (k, &id) in low.iter().enumerate() {
                 match exp.controller().slot(id).learner() {
                     SlotLearner::Lcs(lcs_core::Lcs::Xcs(_)) => {
-                        let (_, found) = exp.compacted(&[id], Phase::C).unwrap();
-                        let c = &found[0];
-                        rows[k].push((c.before, c.after, c.compaction.agreement));
+                        match exp.compacted(&[id], Phase::C) {
+                            Ok((_, found)) => {
+                                let c = &found[0];
+                                rows[k].push((c.before, c.after, c.compaction.agreement));
+                            }
+                            Err(e) => {
+                                eprintln!("{}: {id}: {e}", f.display());
+                                not_run[k] += 1;
+                            }
+                        }
                     }
                     SlotLearner::Table(t) => {
                         let n = t.entries().count();
@@ -50,7 +59,12 @@ fn main() {
             let max_after = r.iter().map(|x| x.1).max().unwrap();
             let min_agreement = r.iter().map(|x| x.2).fold(1.0, f64::min);
             print!(
-                "  {id} {before:.1} -> {after:.1} (max {max_after}, agreement min {min_agreement:.4})"
+                "  {id} {before:.1} -> {after:.1} (max {max_after}, agreement min {min_agreement:.4}, {} runs{})",
+                r.len(),
+                match not_run[k] {
+                    0 => String::new(),
+                    m => format!(", {m} not run in C"),
+                }
             );
         }
         println!();
