@@ -26,9 +26,18 @@ pub fn choose_victim(
     for k in 0..pop.len() {
         let num = f64::from(pop.numerosity[k]);
         let mut vote = pop.action_set_size[k] * num;
-        let micro_fitness = pop.fitness[k] / num;
-        if pop.experience[k] > cfg.theta_del && micro_fitness < threshold {
-            vote *= mean_fitness / micro_fitness;
+        // F / num only where the vote reads it (an experienced row), and not divided for num 1
+        // (x / 1.0 is x exactly): the same votes without a division per row (docs/DECISIONS.md
+        // SP9).
+        if pop.experience[k] > cfg.theta_del {
+            let micro_fitness = if pop.numerosity[k] == 1 {
+                pop.fitness[k]
+            } else {
+                pop.fitness[k] / num
+            };
+            if micro_fitness < threshold {
+                vote *= mean_fitness / micro_fitness;
+            }
         }
         sum += vote;
         cumulative.push(sum);
