@@ -243,14 +243,20 @@ pub enum Preset {
     /// correlated streams within a 5,000-iteration phase); the coordinators with the GA; frozen:
     /// among the actions predicted within 0.2 of the best, 1% random.
     Xcs,
+    /// The `xcs` preset trained on a distribution of worlds (docs/DECISIONS.md W13): the `path`
+    /// sensors (d* along the planner's move, W11), the geodesic judge (W2), and a new generated
+    /// layout every 500 iterations of each training phase (W9); phase C in the default layout,
+    /// which it never trained in.
+    Worlds,
 }
 
 impl Preset {
-    pub const ALL: [Preset; 4] = [
+    pub const ALL: [Preset; 5] = [
         Preset::Default,
         Preset::Thesis,
         Preset::Strength,
         Preset::Xcs,
+        Preset::Worlds,
     ];
 
     pub const fn name(self) -> &'static str {
@@ -259,6 +265,7 @@ impl Preset {
             Preset::Thesis => "thesis",
             Preset::Strength => "strength",
             Preset::Xcs => "xcs",
+            Preset::Worlds => "worlds",
         }
     }
 
@@ -274,6 +281,7 @@ impl Preset {
             Preset::Thesis => include_str!("../presets/thesis.toml"),
             Preset::Strength => include_str!("../presets/strength.toml"),
             Preset::Xcs => include_str!("../presets/xcs.toml"),
+            Preset::Worlds => include_str!("../presets/worlds.toml"),
         }
     }
 
@@ -938,12 +946,7 @@ mod tests {
         assert_eq!(c.lcs.l1.tax.bid_tax, 0.5);
         // A complete config of every preset reads back (its strength-only values are the
         // preset's own), and the XCS slot's own fields are still set freely.
-        for preset in [
-            Preset::Default,
-            Preset::Xcs,
-            Preset::Strength,
-            Preset::Thesis,
-        ] {
+        for preset in Preset::ALL {
             let c = preset.config();
             let mut v: Value = serde_json::from_str(&c.to_json()).unwrap();
             v["preset"] = serde_json::to_value(preset).unwrap();

@@ -1,4 +1,4 @@
-//! Golden runs of the other presets: `default`, `xcs` and `strength`, pinned bit for bit beside
+//! Golden runs of the other presets: `default`, `xcs`, `worlds` and `strength`, pinned bit for bit beside
 //! the thesis's (`tests/golden.rs`), so that a restructuring of the config and learner types
 //! (docs/DECISIONS.md R1) is seen to change nothing these presets compute. Shorter than the
 //! thesis's pin so that it runs in seconds: three seeds (1000..1003), 2,500-iteration phases
@@ -139,6 +139,12 @@ fn the_default_preset_reproduces_its_golden_runs() {
 #[test]
 fn the_xcs_preset_reproduces_its_golden_runs() {
     check("xcs", &[("xcs", preset("xcs", ""))]);
+}
+
+#[test]
+fn the_worlds_preset_reproduces_its_golden_runs() {
+    // 2,500-iteration phases hold five episodes, each in its own generated layout.
+    check("worlds", &[("worlds", preset("worlds", ""))]);
 }
 
 #[test]

@@ -229,8 +229,9 @@ class ConfigMixin:
 
     @classmethod
     def preset(cls: type[Self], name: str) -> Self:
-        """A named experiment base: ``"default"``, ``"thesis"`` (the thesis's protocol, bit-identical)
-        or ``"strength"`` (docs/DECISIONS.md T3). Same as a TOML file holding ``preset = "NAME"``."""
+        """A named experiment base: ``"default"``, ``"thesis"`` (the thesis's protocol, bit-identical),
+        ``"strength"``, ``"xcs"`` (docs/DECISIONS.md T3) or ``"worlds"`` (``xcs`` trained on
+        generated worlds, W13). Same as a TOML file holding ``preset = "NAME"``."""
         return from_dict(cls, {"preset": name})
 
     def to_toml(self, path: str | Path) -> Path:

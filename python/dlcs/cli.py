@@ -283,7 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
                              description="Print one config field's meaning, default and range; a "
                              "section's fields and kinds. No FIELD: the top-level sections.")
     ex.add_argument("field", nargs="?", default="", metavar="FIELD", help="dotted path, e.g. lcs.l1.algorithm.beta")
-    ex.add_argument("--preset", metavar="NAME", help="whose defaults (default: default; thesis, strength, xcs)")
+    ex.add_argument("--preset", metavar="NAME", help="whose defaults (default: default; thesis, strength, xcs, worlds)")
     ex.add_argument("--config", dest="config_file", type=Path, metavar="FILE.toml",
                     help="explain the values of this config file instead of a preset's")
     ex.set_defaults(func=cmd_config)
@@ -291,7 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
                              description="Print the complete config a preset (presets/<name>.toml "
                              "merged over the thesis's defaults) or a config file resolves to, every "
                              "field, as TOML (or JSON).")
-    sh.add_argument("--preset", metavar="NAME", help="which preset (default: default; thesis, strength, xcs)")
+    sh.add_argument("--preset", metavar="NAME", help="which preset (default: default; thesis, strength, xcs, worlds)")
     sh.add_argument("--config", dest="config_file", type=Path, metavar="FILE.toml",
                     help="show what this config file resolves to instead")
     sh.add_argument("--json", action="store_true", help="JSON instead of TOML")

@@ -145,7 +145,7 @@ def test_config_explain_of_a_section_lists_fields_and_kinds(capsys: pytest.Captu
     assert thesis.kind == 'kind = "strength"'
 
 
-@pytest.mark.parametrize("preset", ["default", "thesis", "strength", "xcs"])
+@pytest.mark.parametrize("preset", ["default", "thesis", "strength", "xcs", "worlds"])
 def test_config_show_prints_the_preset_whole(preset: str, capsys: pytest.CaptureFixture[str],
                                              tmp_path: Path) -> None:
     # The presets are data files merged over the thesis (docs/DECISIONS.md RP1); `config show`
