@@ -41,7 +41,9 @@ SETTINGS = [
 
 
 def phase_config(steps: int) -> dlcs.ExperimentConfig:
-    cfg = dlcs.ExperimentConfig()
+    # The `xcs` preset: phase A1 in the default layout with the straight-line sensors, the world
+    # the env's Chase task is (the default preset draws a new layout every 500 iterations).
+    cfg = dlcs.ExperimentConfig.preset("xcs")
     cfg.schedule.phase_length = steps
     cfg.schedule.only = ["A1"]
     return cfg

@@ -217,7 +217,7 @@ pub enum ControllerKind {
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
     /// The project's defaults: the best measured configuration with classifier systems in
-    /// every slot (today the `xcs` preset; docs/DECISIONS.md T3).
+    /// every slot (today the `worlds` preset; docs/DECISIONS.md T3, W13).
     #[default]
     Default,
     /// The thesis's protocol as dlcs first reproduced it: 4-bit messages, coordinators reading

@@ -427,8 +427,11 @@ impl RobotEnv {
 mod tests {
     use super::*;
 
+    /// The env under the `xcs` preset's straight-line sensors (`feasible`): an avoid trial is
+    /// blocked by construction there, where under the default's `path` sensors d* follows the
+    /// planner's move around what blocks the straight line.
     fn env(task: EnvTask, seed: u64) -> RobotEnv {
-        RobotEnv::new(&ExperimentConfig::default(), EnvConfig::new(task), seed).unwrap()
+        RobotEnv::new(&ExperimentConfig::xcs(), EnvConfig::new(task), seed).unwrap()
     }
 
     #[test]
@@ -550,7 +553,7 @@ mod tests {
             assert_eq!(a.step((k % 8) as u8), b.step((k % 8) as u8));
         }
         // The experiment of seed 1000 starts phase A1 in the same place.
-        let exp = crate::Experiment::new(ExperimentConfig::default(), 1000).unwrap();
+        let exp = crate::Experiment::new(ExperimentConfig::xcs(), 1000).unwrap();
         let fresh = env(EnvTask::Chase, 1000);
         assert_eq!(exp.world().state(), fresh.world().state());
         // A reset without a seed goes on with the streams: a new prey position.

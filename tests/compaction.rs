@@ -13,8 +13,9 @@ fn trained(json: &str, seed: u64) -> Experiment {
     e
 }
 
-/// The default preset with the GA on in L1 (so that its rules generalise), short phases.
-const GA_L1: &str = r#"{"preset": "default", "schedule": {"phase_length": 600},
+/// The `xcs` preset (the default layout throughout) with the GA on in L1 (so that its rules
+/// generalise), short phases.
+const GA_L1: &str = r#"{"preset": "xcs", "schedule": {"phase_length": 600},
     "lcs": {"l1": {"algorithm": {"kind": "xcs", "do_ga": true, "mu_action": 0.0}}}}"#;
 
 #[test]

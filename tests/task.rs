@@ -14,8 +14,12 @@ struct Run {
     ceilings: Vec<CeilingRow>,
 }
 
+/// Runs of `json` merged over the `xcs` preset (the default layout throughout, the local judge:
+/// the measured figures below are of that task).
 fn runs(json: &str) -> Vec<Run> {
-    let config = ExperimentConfig::from_json_str(json).unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(json).unwrap();
+    value["preset"] = "xcs".into();
+    let config = ExperimentConfig::from_json_str(&value.to_string()).unwrap();
     SEEDS
         .map(|seed| {
             let mut e = Experiment::new(config.clone(), seed).unwrap();

@@ -163,7 +163,7 @@ class ScheduleConfig(Record):
     profile: Profile = 'standard'
     test_learning: bool = False
     """All five LCSs keep learning in the test phase C (DESIGN (e) open decision 6; default off, "fixing the system")."""
-    worlds: TrainingWorlds = field(default_factory=lambda: TrainingWorldsFixed())
+    worlds: TrainingWorlds = field(default_factory=lambda: TrainingWorldsGenerated(per='episode'))
     """The layouts the training phases run in: `fixed` (`world.layout`) or `generated` (docs/DECISIONS.md W5)."""
 
 
@@ -222,11 +222,11 @@ class GeneratorConfig(Record):
 class TaskConfig(Record):
     """The `task` section of the experiment config."""
     coordinator_inputs: CoordinatorInputs = 'sensors'
-    judge: Judge = 'local'
+    judge: Judge = 'geodesic'
     """What a correct move is: `local` (the thesis's straight line) or `geodesic` (along the path around obstacles; with `controller = "oracle"` the planner oracle)."""
     l1_mask: bool = False
     """Under `feasible`, L1's message carries the mask too."""
-    sensors: SensorProfile = 'feasible'
+    sensors: SensorProfile = 'path'
 
 
 TrainingWorlds: TypeAlias = TrainingWorldsFixed | TrainingWorldsGenerated

@@ -29,9 +29,9 @@ or enhanced).
 
 Observations (robot tasks, ``observation=``): ``"message"`` (the default): the slot's message as
 the controller reads it, from the task's one encoder under the config's ``task.sensors`` (the
-product's ``feasible`` by default: L2's and L3's 12 bits, the 4 of the thesis followed by the 8
-infeasible moves, N first; L1's 4, or 12 with ``task.l1_mask``; ``Robot``: L1's, L2's and L3's
-messages side by side), ``MultiBinary``; ``"thesis"`` / ``"feasible"`` / ``"path"``: the same with
+product's ``path`` by default, of ``feasible``'s widths: L2's and L3's 12 bits, the 4 of the
+thesis followed by the 8 infeasible moves, N first; L1's 4, or 12 with ``task.l1_mask``;
+``Robot``: L1's, L2's and L3's messages side by side), ``MultiBinary``; ``"thesis"`` / ``"feasible"`` / ``"path"``: the same with
 ``task.sensors`` set to that profile; ``"raw"``: the percepts of
 :data:`PERCEPT_NAMES` as a float32 ``Box`` (bearings in radians clockwise from north, distances in
 world units, flags 0/1). Mazes: the 8 neighbouring cells' codes (2 or 3 bits each, N first).

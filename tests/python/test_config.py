@@ -37,12 +37,18 @@ def test_sizes_of_the_hierarchy() -> None:
     assert cfg.task.sensors == "thesis" and cfg.task.coordinator_inputs == "flags"
 
 
-def test_the_default_preset_is_the_xcs_preset_with_feasible_sensors() -> None:
+def test_the_default_preset_is_the_worlds_preset_over_xcs() -> None:
+    # docs/DECISIONS.md W13: XCS in every slot trained on generated worlds with the path sensors.
     cfg = dlcs.ExperimentConfig()
-    assert cfg == dlcs.ExperimentConfig.preset("xcs") == dlcs.ExperimentConfig.preset("default")
+    assert cfg == dlcs.ExperimentConfig.preset("worlds") == dlcs.ExperimentConfig.preset("default")
     assert cfg != dlcs.ExperimentConfig.preset("thesis") and cfg != dlcs.ExperimentConfig.preset("strength")
     assert all(getattr(cfg.lcs, s).algorithm.kind == "xcs" for s in ("l1", "l2", "l3", "c1", "c2"))
-    assert (cfg.task.sensors, cfg.task.coordinator_inputs) == ("feasible", "sensors")
+    assert (cfg.task.sensors, cfg.task.judge, cfg.task.coordinator_inputs) == ("path", "geodesic", "sensors")
+    assert (cfg.schedule.worlds.kind, cfg.schedule.worlds.per) == ("generated", "episode")
+    # The `xcs` preset is the same learners in the default layout with the `feasible` sensors.
+    xcs = dlcs.ExperimentConfig.preset("xcs")
+    assert (xcs.task.sensors, xcs.task.judge, xcs.schedule.worlds.kind) == ("feasible", "local", "fixed")
+    assert xcs.lcs == cfg.lcs
     # L2 and L3 read the 4 thesis bits and the 8-bit infeasible-move mask.
     assert (cfg.lcs.l2.condition_len, cfg.lcs.l3.condition_len, cfg.lcs.l1.condition_len) == (12, 12, 4)
     with pytest.raises(dlcs.ConfigError, match="preset"):

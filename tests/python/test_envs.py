@@ -167,7 +167,9 @@ BASELINES = {"chase": ("A1", "basic"), "avoid": ("A2", "basic"), "escape": ("A3"
 def test_a_random_agent_scores_the_random_controllers_baseline(task: str) -> None:
     n = 20_000
     phase, metric = BASELINES[task]
-    cfg = dlcs.ExperimentConfig()
+    # The `xcs` preset: one world, straight-line sensors, where every avoid trial is blocked (under
+    # the default's `path` sensors most are not, and A2 judges only those that are).
+    cfg = dlcs.ExperimentConfig.preset("xcs")
     cfg.schedule.phase_length = n
     cfg.schedule.only = [phase]  # type: ignore[list-item]
     exp = dlcs.Experiment(reference_config(cfg, "random"), seed=21)

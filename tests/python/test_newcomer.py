@@ -180,8 +180,10 @@ def test_every_field_of_the_reference_is_explained() -> None:
     other = page.split("# Kinds the default preset does not use", 1)[1]
     tournament = other.split('## `lcs.<slot>.algorithm.selection`: `kind = "tournament"`', 1)[1].split("\n## ", 1)[0]
     assert "| `tau` |" in tournament and "`0.4`" in tournament
-    generated = other.split('## `schedule.worlds`: `kind = "generated"`', 1)[1].split("\n## ", 1)[0]
-    assert "| `per` |" in generated and "| `generator` |" in generated
+    # The default trains on generated worlds: that kind's fields are in the main part.
+    worlds = page.split("# Kinds the default preset does not use", 1)[0].split("## `schedule.worlds`\n", 1)[1]
+    worlds = worlds.split("\n## ", 1)[0]
+    assert "| `per` |" in worlds and "| `generator` |" in worlds and "| `episode_length` |" in worlds
     assert '`kind = "mutespec"`' in other and '`kind = "enhanced"`' in other
 
 

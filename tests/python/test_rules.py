@@ -139,8 +139,10 @@ def test_cli_rules_reads_the_final_state_dlcs_run_saves(tmp_path: Path, capsys: 
 
 
 def _ga_l1_run(seed: int) -> dlcs.Experiment:
-    # The default preset with the GA on in L1 (its rules generalise), short phases.
+    # The `xcs` preset (one world, where phase C runs every slot) with the GA on in L1 (its rules
+    # generalise), short phases.
     cfg = dlcs.ExperimentConfig.from_dict({
+        "preset": "xcs",
         "schedule": {"phase_length": 600},
         "lcs": {"l1": {"algorithm": {"kind": "xcs", "do_ga": True, "mu_action": 0.0}}},
     })
@@ -199,8 +201,10 @@ def test_compact_refuses_strength_and_table_slots_by_name() -> None:
 
 def test_cli_rules_compact(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "run"
-    assert main(["run", "--runs", "1", "--phase-length", "300", "--jobs", "1", "--quiet", "--no-baseline",
-                 "--out", str(out)]) == 0
+    # `--preset xcs`: under the default's `path` sensors a 300-iteration phase C may never hand
+    # the robot to L2 (it is rarely blocked), and a slot C never ran has nothing to compact.
+    assert main(["run", "--preset", "xcs", "--runs", "1", "--phase-length", "300", "--jobs", "1", "--quiet",
+                 "--no-baseline", "--out", str(out)]) == 0
     capsys.readouterr()
     assert main(["rules", str(out), "--lcs", "all", "--compact"]) == 0
     text = capsys.readouterr().out
