@@ -150,6 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="resume the runs of an earlier `dlcs run --out DIR` from their newest checkpoints")
     run.add_argument("--overwrite", action="store_true",
                      help="replace an earlier run's files in --out (without it, a folder holding them is refused)")
+    run.add_argument("--held-out", type=_int_in(0, 1000), default=10, metavar="N",
+                     help="after training, test every run frozen in its own world and on N generated layouts "
+                     "of held-out seeds beside the planner oracle, as `dlcs test OUT --generated N` does "
+                     "(default 10; 0: none); robot runs only")
     run.set_defaults(func=cmd_run)
 
     diag = sub.add_parser(

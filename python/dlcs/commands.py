@@ -144,7 +144,7 @@ def _train_trials(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, se
           f"{runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
     cfg.to_toml(out / "config.toml")
     meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every,
-            "baselines": list(args.baselines), "finished": False}
+            "baselines": list(args.baselines), "held_out": getattr(args, "held_out", 0), "finished": False}
     write_text(json.dumps(meta, indent=2), out / "run.json")
     ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
     t0 = time.perf_counter()
@@ -199,7 +199,7 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
     # Config and seeds go to disk first, so that an interrupted run can be resumed from them.
     cfg.to_toml(out / "config.toml")
     meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every,
-            "baselines": list(args.baselines), "finished": False}
+            "baselines": list(args.baselines), "held_out": getattr(args, "held_out", 0), "finished": False}
     write_text(json.dumps(meta, indent=2), out / "run.json")
     ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
     t0 = time.perf_counter()
@@ -230,6 +230,19 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
     print(f"Final cumulative performance, mean ± SD over {runs} runs ({elapsed:.1f} s for the DLCS):")
     print(compare_table(tables))
     print()
+    held_out = getattr(args, "held_out", 0)
+    if held_out:
+        # Worlds the runs never trained in, beside their own (docs/DECISIONS.md W4, W13).
+        from .frozen_tests import format_summary, summarise, test_runs
+
+        t1 = time.perf_counter()
+        tests = test_runs(out, [], generated=held_out, own=True, jobs=jobs, progress=not args.quiet)
+        write_parquet(tests, out / "held_out_tests.parquet")
+        print(f"Frozen test phase C (learners as at its start) in each run's own world and on {held_out} "
+              f"generated layouts of held-out seeds, beside the planner oracle ({time.perf_counter() - t1:.1f} s; "
+              f"`dlcs test {out} --generated N --layout FILE` for others):")
+        print(format_summary(summarise(tests)))
+        print()
 
     write_parquet(curves, out / "curves.parquet")
     write_parquet(summary, out / "summary.parquet")
@@ -255,8 +268,8 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
     meta.update(finished=True, seconds=elapsed, baselines=list(args.baselines))
     write_text(json.dumps(meta, indent=2), out / "run.json")
     print(f"wrote {out}/: curves.parquet summary.parquet events.parquet ceilings.parquet outcomes.parquet "
-          "performance.parquet config.toml curves.png curves_window.png outcomes.png trajectory.png, "
-          "final/seed-*.dlcs (final states: dlcs rules, dlcs replay)")
+          f"performance.parquet {'held_out_tests.parquet ' if held_out else ''}config.toml curves.png "
+          "curves_window.png outcomes.png trajectory.png, final/seed-*.dlcs (final states: dlcs rules, dlcs replay)")
     return 0
 
 

@@ -70,7 +70,7 @@ def test_runs(
     def one(state: Path) -> pl.DataFrame:
         exp = Experiment.load(state)
         df = exp.evaluate(layouts, generated=gen, own=own, iterations=iterations, oracle=oracle)
-        return df.select(pl.lit(exp.seed, pl.Int64).alias("seed"), pl.all())
+        return df.select(pl.lit(exp.seed, pl.UInt64).alias("seed"), pl.all())  # seeds are u64
 
     workers = jobs or os.cpu_count() or 1
     with ThreadPoolExecutor(max_workers=min(workers, len(states))) as pool:

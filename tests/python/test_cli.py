@@ -23,6 +23,21 @@ def test_run_writes_table_data_and_plots(tmp_path: Path, capsys: pytest.CaptureF
     perf = pl.read_parquet(out / "performance.parquet")
     assert perf.filter(pl.col("measure") == "test: global")["runs"][0] == 3
     assert not list(out.glob(".*.tmp"))  # atomic writes leave no temporary files
+    # The frozen test on held-out generated layouts beside the own world (--held-out, default 10):
+    # printed, and one row per run and world; the own world's row is the run's phase C bit for bit.
+    assert "generated layouts of held-out seeds" in text and "\ngenerated " in text
+    held = pl.read_parquet(out / "held_out_tests.parquet")
+    assert held.group_by("seed").len()["len"].to_list() == [11, 11, 11]
+    assert held.filter(pl.col("world").str.starts_with("generated")).height == 30
+    own = held.filter(pl.col("world") == "own").sort("seed")
+    phase_c = summary.filter((pl.col("phase") == "C") & (pl.col("metric") == "global")).sort("seed")
+    assert own["global"].to_list() == phase_c["cumulative"].to_list()
+    assert (own["oracle_deliveries"] > 0).all()
+    # --held-out 0 tests nothing beyond phase C.
+    none = tmp_path / "none"
+    assert main(["run", "--runs", "1", "--phase-length", "200", "--out", str(none), "--jobs", "1", "--quiet",
+                 "--no-baseline", "--held-out", "0"]) == 0
+    assert "held-out" not in capsys.readouterr().out and not (none / "held_out_tests.parquet").exists()
 
 
 def test_run_rejects_a_bad_config_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

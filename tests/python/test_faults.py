@@ -209,7 +209,9 @@ def test_resume_keeps_the_interrupted_runs_references(tmp_path: Path, capsys: py
                  "--out", str(out)]) == 0
     capsys.readouterr()
     assert main(["run", "--resume", str(out), "--jobs", "1", "--quiet"]) == 0
-    text = capsys.readouterr().out
+    # The references' table is the first one printed (the held-out test, after it, has a planner
+    # oracle column of its own).
+    text = capsys.readouterr().out.split("Frozen test phase C", 1)[0]
     assert "oracle" not in text and "random" not in text, text
     assert not list(out.glob("*_summary.parquet"))
 
