@@ -144,7 +144,7 @@ def _train_trials(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, se
           f"{runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
     cfg.to_toml(out / "config.toml")
     meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every,
-            "baselines": list(args.baselines), "held_out": getattr(args, "held_out", 0), "finished": False}
+            "baselines": list(args.baselines), "finished": False}
     write_text(json.dumps(meta, indent=2), out / "run.json")
     ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
     t0 = time.perf_counter()
