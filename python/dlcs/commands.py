@@ -195,11 +195,12 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
 
     jobs = args.jobs or default_jobs()
     runs = len(seeds)
+    held_out = getattr(args, "held_out", 0)  # layouts of the frozen test after training (0: none)
     print(f"dlcs {__version__}: training the DLCS, {runs} runs (seeds {seeds[0]}..{seeds[-1]}) on {jobs} processes")
     # Config and seeds go to disk first, so that an interrupted run can be resumed from them.
     cfg.to_toml(out / "config.toml")
     meta = {"version": __version__, "seeds": seeds, "checkpoint_every": args.checkpoint_every,
-            "baselines": list(args.baselines), "held_out": getattr(args, "held_out", 0), "finished": False}
+            "baselines": list(args.baselines), "held_out": held_out, "finished": False}
     write_text(json.dumps(meta, indent=2), out / "run.json")
     ckpt_root = out / "checkpoints" if (args.checkpoint_every or args.resume) else None
     t0 = time.perf_counter()
@@ -230,7 +231,6 @@ def _train(args: argparse.Namespace, cfg: ExperimentConfig, out: Path, seeds: li
     print(f"Final cumulative performance, mean ± SD over {runs} runs ({elapsed:.1f} s for the DLCS):")
     print(compare_table(tables))
     print()
-    held_out = getattr(args, "held_out", 0)
     if held_out:
         # Worlds the runs never trained in, beside their own (docs/DECISIONS.md W4, W13).
         from .frozen_tests import format_summary, summarise, test_runs
